@@ -1,0 +1,69 @@
+"""The ``stamp`` command line (DESIGN.md "The command line").
+
+Each group of subcommands lives in its own ``planner/cli_*.py`` module that exposes
+``register(subparsers)``; a subcommand's handler takes the parsed namespace and returns the exit
+status: 0 success, 1 the task failed (ended in Standby with a reason), 2 bad input or usage.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import Sequence
+
+from reasoner.errors import StampError
+
+# Modules that add subcommands; a module that fails to import is reported, not fatal for the others.
+_COMMAND_MODULES = (
+    "planner.cli_knowledge",  # kb check, rules check, shell, query, ask, bench reasoning
+    "planner.cli_task",  # plan, pddl, bench planning
+    "planner.cli_sim",  # perceive, render, bench sim
+    "planner.cli_motion",  # bench motion
+    "planner.cli_run",  # run, scenario, bench cases, bench faults
+)
+
+
+def create_parser() -> argparse.ArgumentParser:
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--kb", metavar="DIR", help="use the ontology in DIR instead of the packaged kb/")
+    common.add_argument("--rules", metavar="DIR", help="use the rule files in DIR instead of the packaged rules/")
+    common.add_argument("--debug", action="store_true", help="show tracebacks")
+    parser = argparse.ArgumentParser(
+        prog="stamp",
+        description="Social task-and-motion planning for a dual-arm service robot.",
+        parents=[common],
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    bench = sub.add_parser("bench", help="benchmarks: print figures and write JSON", parents=[common])
+    bench_sub = bench.add_subparsers(dest="kind", metavar="KIND")
+    bench_sub.required = True
+    for name in _COMMAND_MODULES:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name == name:
+                continue
+            raise
+        module.register(sub, bench_sub, common)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = create_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args))
+    except StampError as exc:
+        if args.debug:
+            raise
+        print(f"stamp: error: {exc}", file=sys.stderr)
+        return exc.exit_status
+    except KeyboardInterrupt:
+        print("stamp: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
