@@ -188,3 +188,39 @@ class Percepts:
 
 def facts_from_pairs(pairs: Sequence[tuple[str, Sequence[Term]]]) -> Percepts:
     return Percepts(tuple(Fact(n, tuple(a)) for n, a in pairs))
+
+
+# --- the robot's joints (names fixed in sim/assets/robot; every room uses these) ---------------
+BASE_JOINTS = ("base_x", "base_y", "base_yaw")  # virtual planar joints: the omnidirectional base
+WAIST_JOINTS = ("waist_yaw", "waist_pitch")
+ARM_JOINTS = {
+    "left_hand": tuple(f"left_j{i}" for i in range(1, 7)),
+    "right_hand": tuple(f"right_j{i}" for i in range(1, 7)),
+}
+FINGER_JOINTS = {
+    "left_hand": ("left_finger_1", "left_finger_2"),
+    "right_hand": ("right_finger_1", "right_finger_2"),
+}
+TOOL_LINKS = {"left_hand": "left_tool", "right_hand": "right_tool"}  # tool centre point between the fingers
+
+
+@dataclass(frozen=True)
+class JointTrajectory:
+    """A time-parameterized joint path: ``positions[k]`` is reached at ``times[k]`` (s from start)."""
+
+    joint_names: tuple[str, ...]
+    times: tuple[float, ...]
+    positions: tuple[tuple[float, ...], ...]
+
+    @property
+    def duration(self) -> float:
+        return self.times[-1] if self.times else 0.0
+
+
+@dataclass(frozen=True)
+class ExecResult:
+    """What following a trajectory did: ok, the simulated seconds it took, and why not if it failed."""
+
+    ok: bool
+    sim_time: float
+    message: str = ""
