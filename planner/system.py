@@ -1,0 +1,338 @@
+"""The system manager: the task state machine of the paper's Figure 8.
+
+It talks to the other modules only through the narrow ports below (plain data in and out), so it
+can be tested with fakes and so every module can be swapped:
+
+- ``Knowledge``: infer states / goal / constraints from percepts, bind constraints to the plan;
+- ``TaskPlanner``: plan compound actions, decompose them into primitives (with inherited constraints);
+- ``Robot``: perceive, plan a primitive's motion, execute it (the behavior manager + the simulator).
+
+Every transition is recorded with its wall time; CheckPrecondition and CheckEffect compare an
+action's symbolic preconditions and effects with states freshly inferred from perception, never
+with the planner's belief. Failures go to TaskRetry and back to GetStates (re-infer, re-plan),
+at most ``max_retries`` times, then to Standby with the reason.
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Protocol, Sequence
+
+from reasoner.errors import StampError
+
+
+class TaskState(str, enum.Enum):
+    STANDBY = "Standby"
+    GET_STATES = "GetStates"
+    TASK_PLAN = "TaskPlan"
+    TASK_RETRY = "TaskRetry"
+    GET_CONSTRAINTS = "GetConstraints"
+    DECODE_PLAN = "DecodePlan"
+    GET_CURRENT_ACTION = "GetCurrentAction"
+    GET_SYMBOLIC_VALUES = "GetSymbolicValues"
+    GET_METRIC_VALUES = "GetMetricValues"
+    UPDATE_VALUES = "UpdateValues"
+    CHECK_PRECONDITION = "CheckPrecondition"
+    GET_MOTION = "GetMotion"
+    EXECUTE_ACTION = "ExecuteAction"
+    CHECK_EFFECT = "CheckEffect"
+    TASK_SUCCEEDED = "TaskSucceeded"
+
+
+# The transitions of Figure 8 (from -> allowed successors); ``record`` checks every step against it.
+ALLOWED: Mapping[TaskState, frozenset[TaskState]] = {
+    TaskState.STANDBY: frozenset({TaskState.GET_STATES}),
+    TaskState.GET_STATES: frozenset({TaskState.TASK_PLAN, TaskState.STANDBY}),
+    TaskState.TASK_PLAN: frozenset({TaskState.GET_CONSTRAINTS, TaskState.TASK_RETRY}),
+    TaskState.TASK_RETRY: frozenset({TaskState.GET_STATES, TaskState.STANDBY}),
+    TaskState.GET_CONSTRAINTS: frozenset({TaskState.DECODE_PLAN}),
+    TaskState.DECODE_PLAN: frozenset({TaskState.GET_CURRENT_ACTION}),
+    TaskState.GET_CURRENT_ACTION: frozenset({TaskState.GET_SYMBOLIC_VALUES, TaskState.TASK_SUCCEEDED, TaskState.TASK_RETRY}),
+    TaskState.GET_SYMBOLIC_VALUES: frozenset({TaskState.GET_METRIC_VALUES}),
+    TaskState.GET_METRIC_VALUES: frozenset({TaskState.UPDATE_VALUES, TaskState.TASK_RETRY}),
+    TaskState.UPDATE_VALUES: frozenset({TaskState.CHECK_PRECONDITION}),
+    TaskState.CHECK_PRECONDITION: frozenset({TaskState.GET_MOTION, TaskState.TASK_RETRY}),
+    TaskState.GET_MOTION: frozenset({TaskState.EXECUTE_ACTION, TaskState.TASK_RETRY}),
+    TaskState.EXECUTE_ACTION: frozenset({TaskState.CHECK_EFFECT, TaskState.TASK_RETRY}),
+    TaskState.CHECK_EFFECT: frozenset({TaskState.GET_CURRENT_ACTION, TaskState.TASK_RETRY}),
+    TaskState.TASK_SUCCEEDED: frozenset({TaskState.STANDBY}),
+}
+
+
+@dataclass(frozen=True)
+class Beliefs:
+    """What the knowledge manager inferred at one instant (atoms in clingo text form)."""
+
+    states: tuple[str, ...]
+    goal: tuple[str, ...]
+    constraints: tuple[str, ...]
+    seconds: float
+    raw: Any = None  # the knowledge manager's own result, passed back to it untouched
+
+
+@dataclass(frozen=True)
+class PrimitiveAction:
+    """One primitive step of the decoded plan, with what CheckPrecondition/CheckEffect compare."""
+
+    name: str
+    args: tuple[str, ...]
+    behavior: str
+    constraints: tuple[tuple[str, str], ...]  # (key, value) inherited from its compound action
+    pre: tuple[str, ...] = ()  # atoms that must hold
+    pre_not: tuple[str, ...] = ()  # atoms that must not hold
+    add: tuple[str, ...] = ()
+    delete: tuple[str, ...] = ()
+    compound: str = ""  # the planned compound action it came from
+
+    @property
+    def atom(self) -> str:
+        return f"{self.name}({','.join(self.args)})" if self.args else self.name
+
+
+@dataclass(frozen=True)
+class TaskPlanResult:
+    ok: bool
+    compound: tuple[str, ...]
+    seconds: float
+    reason: str = ""
+    raw: Any = None
+
+
+@dataclass(frozen=True)
+class MotionOutcome:
+    ok: bool
+    seconds: float
+    reason: str = ""
+    plan: Any = None  # opaque to the state machine: handed back to ``execute``
+    message: Mapping[str, Any] = field(default_factory=dict)  # the behavior message, for the trace
+
+
+@dataclass(frozen=True)
+class ExecOutcome:
+    ok: bool
+    sim_seconds: float
+    reason: str = ""
+    metrics: Mapping[str, float] = field(default_factory=dict)
+
+
+class Knowledge(Protocol):
+    def infer(self, percepts: Sequence[str]) -> Beliefs: ...
+    def bind(self, beliefs: Beliefs, plan: TaskPlanResult) -> Sequence[str]: ...
+
+
+class Planner(Protocol):
+    def plan(self, beliefs: Beliefs) -> TaskPlanResult: ...
+    def decode(self, beliefs: Beliefs, plan: TaskPlanResult, bound: Sequence[str]) -> Sequence[PrimitiveAction]: ...
+
+
+class Robot(Protocol):
+    def perceive(self) -> Sequence[str]: ...
+    def metric_values(self, action: PrimitiveAction, percepts: Sequence[str]) -> Mapping[str, Any]: ...
+    def plan_motion(self, action: PrimitiveAction, values: Mapping[str, Any]) -> MotionOutcome: ...
+    def execute(self, action: PrimitiveAction, motion: MotionOutcome) -> ExecOutcome: ...
+    def between_actions(self, index: int, action: PrimitiveAction) -> None: ...
+
+
+@dataclass
+class Transition:
+    state: str
+    t: float  # wall seconds since the command arrived
+    detail: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"state": self.state, "t": round(self.t, 6), "detail": self.detail}
+
+
+@dataclass
+class RunRecord:
+    """Everything a run did, in the shape of DESIGN.md's JSON for ``stamp run``."""
+
+    transitions: list[Transition] = field(default_factory=list)
+    retries: int = 0
+    success: bool = False
+    failure: str | None = None
+    status: str = "running"
+    goal: tuple[str, ...] = ()
+    states: tuple[str, ...] = ()
+    constraints: tuple[str, ...] = ()
+    bound: tuple[str, ...] = ()
+    compound_plan: tuple[str, ...] = ()
+    primitive_plan: list[PrimitiveAction] = field(default_factory=list)
+    executed: list[str] = field(default_factory=list)
+    final_states: tuple[str, ...] = ()
+    timings: dict[str, float] = field(default_factory=lambda: {"knowledge_reasoning": 0.0, "task_planning": 0.0, "motion_planning": 0.0, "robot_movement": 0.0, "total": 0.0})
+    metrics: dict[str, float] = field(default_factory=dict)
+    replans: list[dict[str, Any]] = field(default_factory=list)
+
+
+def _missing(states: set[str], atoms: Sequence[str]) -> list[str]:
+    return [a for a in atoms if a not in states]
+
+
+def _present(states: set[str], atoms: Sequence[str]) -> list[str]:
+    return [a for a in atoms if a in states]
+
+
+class SystemManager:
+    """Drives one command from Standby through the task states back to Standby.
+
+    :param knowledge: infers beliefs from percepts and binds constraints to a plan.
+    :param planner: plans and decodes.
+    :param robot: perceives, plans motions and executes them.
+    :param observable: predicate names that perception can confirm; preconditions and effects on
+        other predicates (bookkeeping fluents of the action library) are not checked against the world.
+    :param max_retries: TaskRetry visits allowed before giving up.
+    :param trace: called with each Transition as it happens (the CLI prints them).
+    """
+
+    def __init__(
+        self,
+        knowledge: Knowledge,
+        planner: Planner,
+        robot: Robot,
+        *,
+        observable: frozenset[str],
+        max_retries: int = 3,
+        trace: Callable[[Transition], None] | None = None,
+    ) -> None:
+        self.knowledge = knowledge
+        self.planner = planner
+        self.robot = robot
+        self.observable = observable
+        self.max_retries = max_retries
+        self.trace = trace
+        self._state = TaskState.STANDBY
+
+    # -- bookkeeping ---------------------------------------------------------------------------
+    def _go(self, rec: RunRecord, state: TaskState, t0: float, detail: str = "") -> None:
+        if state not in ALLOWED[self._state]:
+            raise AssertionError(f"illegal transition {self._state.value} -> {state.value}")
+        self._state = state
+        tr = Transition(state.value, time.perf_counter() - t0, detail)
+        rec.transitions.append(tr)
+        if self.trace is not None:
+            self.trace(tr)
+
+    def _observable(self, atoms: Sequence[str]) -> list[str]:
+        return [a for a in atoms if a.split("(")[0] in self.observable]
+
+    def _infer(self, rec: RunRecord) -> Beliefs:
+        percepts = self.robot.perceive()
+        beliefs = self.knowledge.infer(percepts)
+        rec.timings["knowledge_reasoning"] += beliefs.seconds
+        return beliefs
+
+    # -- the machine ---------------------------------------------------------------------------
+    def run(self) -> RunRecord:
+        """Carry out the command the knowledge port was made for; always ends in Standby."""
+        rec = RunRecord()
+        t0 = time.perf_counter()
+        self._state = TaskState.STANDBY
+        rec.transitions.append(Transition(TaskState.STANDBY.value, 0.0, "command received"))
+        if self.trace is not None:
+            self.trace(rec.transitions[-1])
+        try:
+            self._loop(rec, t0)
+        finally:
+            rec.timings["total"] = time.perf_counter() - t0
+        return rec
+
+    def _retry(self, rec: RunRecord, t0: float, reason: str) -> bool:
+        """TaskRetry: True to go on (back to GetStates), False when the retries are spent (Standby)."""
+        rec.retries += 1
+        self._go(rec, TaskState.TASK_RETRY, t0, f"retry {rec.retries}/{self.max_retries}: {reason}")
+        rec.replans.append({"retry": rec.retries, "reason": reason})
+        if rec.retries > self.max_retries:
+            rec.failure = f"gave up after {self.max_retries} retries: {reason}"
+            rec.status = "failed"
+            self._go(rec, TaskState.STANDBY, t0, rec.failure)
+            return False
+        return True
+
+    def _again(self, rec: RunRecord, t0: float, reason: str) -> bool | None:
+        """TaskRetry from inside the action loop: False = re-plan, None = retries spent."""
+        return False if self._retry(rec, t0, reason) else None
+
+    def _loop(self, rec: RunRecord, t0: float) -> None:
+        while True:
+            self._go(rec, TaskState.GET_STATES, t0)
+            try:
+                beliefs = self._infer(rec)
+            except StampError as exc:
+                # The intent of the command was not grasped (or nothing in the scene matches it).
+                rec.failure = str(exc)
+                rec.status = "no_goal"
+                self._go(rec, TaskState.STANDBY, t0, rec.failure)
+                return
+            rec.goal, rec.states, rec.constraints = beliefs.goal, beliefs.states, beliefs.constraints
+            self._go(rec, TaskState.TASK_PLAN, t0, f"goal {', '.join(beliefs.goal)}")
+            plan = self.planner.plan(beliefs)
+            rec.timings["task_planning"] += plan.seconds
+            if not plan.ok:
+                if not self._retry(rec, t0, f"no task plan: {plan.reason}"):
+                    rec.status = "no_plan"
+                    return
+                continue
+            rec.compound_plan = plan.compound
+            self._go(rec, TaskState.GET_CONSTRAINTS, t0, " ".join(plan.compound))
+            bound = tuple(self.knowledge.bind(beliefs, plan))
+            rec.bound = bound
+            self._go(rec, TaskState.DECODE_PLAN, t0, f"{len(bound)} constraint(s) bound")
+            primitives = list(self.planner.decode(beliefs, plan, bound))
+            rec.primitive_plan = primitives
+            outcome = self._perform(rec, t0, primitives)
+            if outcome is not False:  # True: succeeded; None: retries spent (both already in Standby)
+                return
+
+    def _perform(self, rec: RunRecord, t0: float, primitives: Sequence[PrimitiveAction]) -> bool | None:
+        """Run the primitive sequence. True: done (Standby reached); False: retry; None: gave up."""
+        for index, action in enumerate(primitives):
+            self._go(rec, TaskState.GET_CURRENT_ACTION, t0, action.atom)
+            self.robot.between_actions(index, action)
+            self._go(rec, TaskState.GET_SYMBOLIC_VALUES, t0, f"{action.behavior} {' '.join(action.args)}")
+            self._go(rec, TaskState.GET_METRIC_VALUES, t0)
+            percepts = self.robot.perceive()
+            try:
+                values = self.robot.metric_values(action, percepts)
+            except StampError as exc:
+                return self._again(rec, t0, f"{action.atom}: {exc}")
+            changes = ", ".join(f"{k}={v}" for k, v in action.constraints)
+            self._go(rec, TaskState.UPDATE_VALUES, t0, changes or "no constraints")
+            self._go(rec, TaskState.CHECK_PRECONDITION, t0)
+            beliefs = self.knowledge.infer(percepts)
+            rec.timings["knowledge_reasoning"] += beliefs.seconds
+            now = set(beliefs.states)
+            unmet = _missing(now, self._observable(action.pre)) + _present(now, self._observable(action.pre_not))
+            if unmet:
+                return self._again(rec, t0, f"precondition of {action.atom} does not hold: {', '.join(unmet)}")
+            self._go(rec, TaskState.GET_MOTION, t0)
+            motion = self.robot.plan_motion(action, values)
+            rec.timings["motion_planning"] += motion.seconds
+            if not motion.ok:
+                return self._again(rec, t0, f"no motion for {action.atom}: {motion.reason}")
+            self._go(rec, TaskState.EXECUTE_ACTION, t0, f"planned in {motion.seconds * 1000:.0f} ms")
+            result = self.robot.execute(action, motion)
+            rec.timings["robot_movement"] += result.sim_seconds
+            rec.metrics.update(result.metrics)
+            if not result.ok:
+                return self._again(rec, t0, f"execution of {action.atom} failed: {result.reason}")
+            self._go(rec, TaskState.CHECK_EFFECT, t0)
+            beliefs = self._infer(rec)
+            now = set(beliefs.states)
+            wrong = _missing(now, self._observable(action.add)) + _present(now, self._observable(action.delete))
+            if wrong:
+                return self._again(rec, t0, f"effect of {action.atom} not observed: {', '.join(wrong)}")
+            rec.executed.append(action.atom)
+        self._go(rec, TaskState.GET_CURRENT_ACTION, t0, "no actions left")
+        beliefs = self._infer(rec)
+        rec.final_states = beliefs.states
+        unmet_goal = [g for g in rec.goal if g not in set(beliefs.states)]
+        if unmet_goal:
+            return self._again(rec, t0, f"goal not reached: {', '.join(unmet_goal)}")
+        self._go(rec, TaskState.TASK_SUCCEEDED, t0, "goal holds in the perceived state")
+        rec.success = True
+        rec.status = "ok"
+        self._go(rec, TaskState.STANDBY, t0, "ready for the next command")
+        return True
