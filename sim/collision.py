@@ -1,0 +1,247 @@
+"""Collision checking for motion planning: a robot configuration -> valid or not.
+
+The planner sees only a function ``Callable[[Sequence[float]], bool]`` over the joints it plans
+(STYLE.md §5). Each call resets those joints (no physics step), moves a held object rigidly with its
+hand, and asks PyBullet for contacts: robot vs the world's obstacles (broadphase AABB overlap first,
+exact ``getClosestPoints`` only on overlapping pairs) and robot vs itself (adjacent links excluded).
+Wrap planning in :meth:`ValidityFn.preserved` so the world is exactly as before afterwards.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from dataclasses import dataclass
+from typing import Any, Callable, Iterator, Sequence
+
+Validity = Callable[[Sequence[float]], bool]
+
+
+@dataclass(frozen=True)
+class HeldBody:
+    """A body carried rigidly by a robot link (the tool link of the hand that holds it)."""
+
+    body: int
+    link: int  # robot link the body moves with
+    rel_pos: tuple[float, float, float]  # body pose in the link frame
+    rel_orn: tuple[float, float, float, float]
+    touching_links: frozenset[int]  # robot links allowed to touch it (the gripper)
+
+
+def _link_names(client: Any, robot: int) -> dict[str, int]:
+    names = {client.getBodyInfo(robot)[0].decode(): -1}
+    for j in range(client.getNumJoints(robot)):
+        info = client.getJointInfo(robot, j)
+        names[info[12].decode()] = j
+    return names
+
+
+def _joint_index(client: Any, robot: int) -> dict[str, int]:
+    return {client.getJointInfo(robot, j)[1].decode(): j for j in range(client.getNumJoints(robot))}
+
+
+def _parents(client: Any, robot: int) -> dict[int, int]:
+    return {j: client.getJointInfo(robot, j)[16] for j in range(client.getNumJoints(robot))}
+
+
+def subtree(client: Any, robot: int, root: int) -> frozenset[int]:
+    """The link ``root`` and every link below it."""
+    parents = _parents(client, robot)
+    out = {root}
+    changed = True
+    while changed:
+        changed = False
+        for child, parent in parents.items():
+            if parent in out and child not in out:
+                out.add(child)
+                changed = True
+    return frozenset(out)
+
+
+def _has_collision(client: Any, robot: int, link: int) -> bool:
+    return len(client.getCollisionShapeData(robot, link)) > 0
+
+
+def _collision_parent(parents: dict[int, int], has_col: dict[int, bool], link: int) -> int:
+    """The nearest ancestor with a collision shape: links with no shape (virtual joints) are skipped."""
+    p = parents.get(link, -1)
+    while p != -1 and not has_col.get(p, False):
+        p = parents.get(p, -1)
+    return p
+
+
+def self_collision_pairs(client: Any, robot: int, moving: frozenset[int]) -> tuple[tuple[int, int], ...]:
+    """Link pairs to test for self-collision: at least one moving, not adjacent, both with shapes.
+
+    Adjacent means joined by one joint, counting through shape-less links, since a parent and its
+    child touch at the joint by construction. Pairs already touching in the current (home) state
+    are left out too: the model asserts no self-contact there, so such contact is the model's
+    design (finger pads on a palm), not a collision.
+    """
+    parents = _parents(client, robot)
+    links = [-1, *parents.keys()]
+    has_col = {link: _has_collision(client, robot, link) for link in links}
+    col_links = [link for link in links if has_col[link]]
+    adjacent = set()
+    for link in col_links:
+        p = _collision_parent(parents, has_col, link)
+        adjacent.add((min(link, p), max(link, p)))
+    pairs = []
+    for i, a in enumerate(col_links):
+        for b in col_links[i + 1 :]:
+            if (a, b) in adjacent or (a not in moving and b not in moving):
+                continue
+            if client.getClosestPoints(robot, robot, 0.0, a, b):
+                continue
+            pairs.append((a, b))
+    return tuple(pairs)
+
+
+class ValidityFn:
+    """Callable validity check over a fixed list of robot joints; counts its calls."""
+
+    def __init__(
+        self,
+        client: Any,
+        robot: int,
+        joint_indices: Sequence[int],
+        obstacles: Sequence[int],
+        held: Sequence[HeldBody] = (),
+        margin: float = 0.0,
+    ) -> None:
+        self.client = client
+        self.robot = robot
+        self.joints = tuple(joint_indices)
+        self.obstacles = frozenset(obstacles) - {robot} - {h.body for h in held}
+        self.held = tuple(held)
+        self.margin = margin
+        self.checks = 0
+        self._held_ids = frozenset(h.body for h in self.held)
+        moving: set[int] = set()
+        for j in self.joints:
+            moving |= subtree(client, robot, j)
+        self.moving_links = frozenset(moving)
+        self.robot_links = frozenset(
+            link for link in range(-1, client.getNumJoints(robot)) if _has_collision(client, robot, link)
+        )
+        self.moving_col = tuple(sorted(self.moving_links & self.robot_links))
+        self.self_pairs = self_collision_pairs(client, robot, self.moving_links)
+
+    def set(self, q: Sequence[float]) -> None:
+        """Put the robot (and what it holds) at ``q`` without stepping physics."""
+        for j, v in zip(self.joints, q):
+            self.client.resetJointState(self.robot, j, float(v))
+        for h in self.held:
+            ls = self.client.getLinkState(self.robot, h.link, computeForwardKinematics=True)
+            pos, orn = self.client.multiplyTransforms(ls[4], ls[5], h.rel_pos, h.rel_orn)
+            self.client.resetBasePositionAndOrientation(h.body, pos, orn)
+
+    def _world_contact(self, body: int, link: int, skip: frozenset[int] = frozenset()) -> bool:
+        c = self.client
+        aabb = c.getAABB(body, link)
+        lo = [v - self.margin for v in aabb[0]]
+        hi = [v + self.margin for v in aabb[1]]
+        for other, olink in c.getOverlappingObjects(lo, hi) or ():
+            if other not in self.obstacles or other in skip:
+                continue
+            if c.getClosestPoints(body, other, self.margin, link, olink):
+                return True
+        return False
+
+    def in_collision(self) -> bool:
+        """Whether the current configuration touches an obstacle or itself."""
+        c = self.client
+        for link in self.moving_col:
+            if self._world_contact(self.robot, link):
+                return True
+        for h in self.held:
+            for hl in range(-1, c.getNumJoints(h.body)):
+                if self._world_contact(h.body, hl, self._held_ids):
+                    return True
+            for link in self.robot_links - h.touching_links:
+                for hl in range(-1, c.getNumJoints(h.body)):
+                    if c.getClosestPoints(h.body, self.robot, self.margin, hl, link):
+                        return True
+        for a, b in self.self_pairs:
+            if c.getClosestPoints(self.robot, self.robot, 0.0, a, b):
+                return True
+        return False
+
+    def __call__(self, q: Sequence[float]) -> bool:
+        self.checks += 1
+        self.set(q)
+        return not self.in_collision()
+
+    @contextlib.contextmanager
+    def preserved(self) -> Iterator["ValidityFn"]:
+        """Save the simulation state, and restore it after planning with this function."""
+        sid = self.client.saveState()
+        try:
+            yield self
+        finally:
+            self.client.restoreState(sid)
+            self.client.removeState(sid)
+
+
+def held_body(client: Any, robot: int, link: int, body: int, touching: frozenset[int]) -> HeldBody:
+    """Record ``body``'s current pose relative to robot ``link`` so it can be carried rigidly."""
+    ls = client.getLinkState(robot, link, computeForwardKinematics=True)
+    inv_pos, inv_orn = client.invertTransform(ls[4], ls[5])
+    bpos, born = client.getBasePositionAndOrientation(body)
+    rel_pos, rel_orn = client.multiplyTransforms(inv_pos, inv_orn, bpos, born)
+    return HeldBody(body, link, tuple(rel_pos), tuple(rel_orn), touching)  # type: ignore[arg-type]
+
+
+def make_body_validity_fn(
+    client: Any,
+    robot: int,
+    joint_names: Sequence[str],
+    obstacles: Sequence[int],
+    held: Sequence[tuple[int, str]] = (),
+    margin: float = 0.0,
+) -> ValidityFn:
+    """Validity function for any robot body: ``held`` lists (body id, link name carrying it).
+
+    The links allowed to touch a held body are the subtree under the carrying link's arm flange
+    (the parent of the carrying link and everything below it: palm and fingers).
+    """
+    jidx = _joint_index(client, robot)
+    missing = [n for n in joint_names if n not in jidx]
+    if missing:
+        raise KeyError(f"robot has no joints {missing}")
+    links = _link_names(client, robot)
+    hb = []
+    for body, link_name in held:
+        link = links[link_name]
+        flange = _parents(client, robot).get(link, link)
+        hb.append(held_body(client, robot, link, body, subtree(client, robot, flange)))
+    return ValidityFn(client, robot, [jidx[n] for n in joint_names], obstacles, hb, margin)
+
+
+def make_validity_fn(
+    world: Any,
+    joint_names: Sequence[str],
+    held: str | Sequence[str] | None = None,
+    ignore: Sequence[str] = (),
+    margin: float = 0.0,
+) -> ValidityFn:
+    """Validity function over ``joint_names`` of ``world``'s robot.
+
+    :param world: a ``sim.world.World``.
+    :param joint_names: the joints the planner moves (names from ``sim.types``).
+    :param held: the object name(s) the robot's hands hold now; each moves rigidly with the hand
+        that holds it (``world.holder(name)`` names the hand).
+    :param ignore: objects contact with which is allowed (the target during the final approach).
+    :param margin: extra clearance (m) required from obstacles.
+    """
+    from sim.types import TOOL_LINKS
+
+    held_names = [held] if isinstance(held, str) else list(held or ())
+    skip = set(held_names) | set(ignore)
+    obstacles = [bid for name, bid in world.obstacle_ids().items() if name not in skip]
+    pairs = []
+    for name in held_names:
+        hand = world.holder(name)
+        if hand is None:
+            raise ValueError(f"{name} is not held by a robot hand")
+        pairs.append((world.body_id(name), TOOL_LINKS[hand]))
+    return make_body_validity_fn(world.client, world.robot_id, joint_names, obstacles, pairs, margin)

@@ -1,0 +1,129 @@
+"""The OMPL core against a small PyBullet scene of its own: a KUKA iiwa beside a box wall."""
+
+from __future__ import annotations
+
+import math
+
+import pybullet
+import pybullet_data
+import pytest
+from pybullet_utils.bullet_client import BulletClient
+
+from planner.motion.ompl_backend import JointSpace, PlanOptions, plan_joints, plan_se2
+from planner.motion.timing import time_parameterize
+from sim.collision import make_body_validity_fn
+
+JOINTS = tuple(f"lbr_iiwa_joint_{i}" for i in range(1, 8))
+START = (-1.2, 0.6, 0.0, -1.0, 0.0, 0.8, 0.0)
+GOAL = (1.2, 0.6, 0.0, -1.0, 0.0, 0.8, 0.0)
+
+
+@pytest.fixture()
+def scene():
+    c = BulletClient(connection_mode=pybullet.DIRECT)
+    c.setAdditionalSearchPath(pybullet_data.getDataPath())
+    robot = c.loadURDF("kuka_iiwa/model.urdf", useFixedBase=True)
+    wall = c.createMultiBody(0, c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[0.05, 0.05, 0.45]), basePosition=[0.6, 0.0, 0.45])
+    yield c, robot, wall
+    c.disconnect()
+
+
+def _space(c, robot) -> JointSpace:
+    lo, hi = [], []
+    for j in range(7):
+        info = c.getJointInfo(robot, j)
+        lo.append(info[8])
+        hi.append(info[9])
+    return JointSpace(JOINTS, tuple(lo), tuple(hi))
+
+
+def _dense_ok(valid, path, step=0.005) -> bool:
+    for a, b in zip(path, path[1:]):
+        n = max(1, int(math.dist(a, b) / step))
+        for k in range(n + 1):
+            if not valid(tuple(x + (y - x) * k / n for x, y in zip(a, b))):
+                return False
+    return True
+
+
+def test_blocked_straight_line_needs_the_planner(scene):
+    c, robot, wall = scene
+    valid = make_body_validity_fn(c, robot, JOINTS, [wall])
+    with valid.preserved():
+        assert valid(START) and valid(GOAL)
+        res = plan_joints(_space(c, robot), valid, START, [GOAL], PlanOptions(seed=3, time_limit=2.0))
+        assert res.ok and res.status == "exact", res
+        assert res.path[0] == START and res.path[-1] == GOAL
+        assert _dense_ok(valid, res.path)
+        assert res.checks > 10
+
+
+def test_free_straight_line_is_taken_and_seeded_runs_repeat(scene):
+    c, robot, wall = scene
+    valid = make_body_validity_fn(c, robot, JOINTS, [wall])
+    near = (-1.0, 0.5, 0.1, -1.1, 0.0, 0.8, 0.0)
+    with valid.preserved():
+        res = plan_joints(_space(c, robot), valid, START, [near], PlanOptions())
+        assert res.status == "straight" and res.path == (START, near)
+        no_try = PlanOptions(straight_first=False, seed=5)
+        a = plan_joints(_space(c, robot), valid, START, [GOAL], no_try)
+        b = plan_joints(_space(c, robot), valid, START, [GOAL], no_try)
+        assert a.ok and a.path == b.path
+
+
+def test_goal_in_collision_and_no_path_are_reasons(scene):
+    c, robot, wall = scene
+    valid = make_body_validity_fn(c, robot, JOINTS, [wall])
+    into_wall = (0.0, 0.9, 0.0, -0.6, 0.0, 0.5, 0.0)
+    with valid.preserved():
+        assert not valid(into_wall)
+        res = plan_joints(_space(c, robot), valid, START, [into_wall], PlanOptions())
+        assert not res.ok and res.reason == "goal in collision"
+        # a joint box too narrow to go around the wall: the planner must give up at its limit
+        sp = _space(c, robot)
+        tight = JointSpace(sp.names, (-1.3, 0.55, -0.05, -1.05, -0.05, 0.75, -0.05), (1.3, 0.65, 0.05, -0.95, 0.05, 0.85, 0.05))
+        res = plan_joints(tight, valid, START, [GOAL], PlanOptions(time_limit=0.2))
+        assert not res.ok and res.reason == "no path within the time limit"
+
+
+def test_held_body_moves_with_the_link_and_collides(scene):
+    c, robot, wall = scene
+    for j, v in zip(range(7), START):
+        c.resetJointState(robot, j, v)
+    ee = c.getLinkState(robot, 6)[4]
+    held = c.createMultiBody(0.1, c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[0.04, 0.25, 0.04]), basePosition=[ee[0], ee[1], ee[2] - 0.1])
+    plain = make_body_validity_fn(c, robot, JOINTS, [wall, held])
+    carrying = make_body_validity_fn(c, robot, JOINTS, [wall, held], held=[(held, "lbr_iiwa_link_7")])
+    with carrying.preserved():
+        # a pose where the bare arm clears the wall but the long held bar reaches into it
+        probe = (-0.22,) + START[1:]
+        free_bare = make_body_validity_fn(c, robot, JOINTS, [wall])(probe)
+        assert free_bare and not carrying(probe)
+        assert math.dist(c.getBasePositionAndOrientation(held)[0], c.getLinkState(robot, 6)[4]) < 0.3
+    assert plain.checks == 0
+    assert math.dist(c.getBasePositionAndOrientation(held)[0], (ee[0], ee[1], ee[2] - 0.1)) < 1e-6
+
+
+def test_time_parameterization_respects_limits_and_ends_on_the_path():
+    path = [(0.0, 0.0), (1.0, 0.5), (1.0, -0.5)]
+    traj = time_parameterize(("a", "b"), path, (1.0, 0.5), (2.0, 2.0), dt=0.01)
+    assert traj.positions[0] == path[0] and traj.positions[-1] == path[-1]
+    for (t0, p0), (t1, p1) in zip(zip(traj.times, traj.positions), zip(traj.times[1:], traj.positions[1:])):
+        for i, vmax in enumerate((1.0, 0.5)):
+            assert abs(p1[i] - p0[i]) / (t1 - t0) <= vmax * 1.01
+    # the first segment is straight: b/a stays 0.5 along it
+    for p in traj.positions[1:]:
+        if p[0] < 0.99:
+            assert abs(p[1] - 0.5 * p[0]) < 1e-6
+
+
+def test_se2_rrtstar_goes_round_an_obstacle():
+    def valid(q):
+        x, y, _ = q
+        return not (abs(x) < 0.3 and abs(y) < 1.0)
+
+    res = plan_se2((-2, -2, 2, 2), valid, (-1.0, 0.0, 0.0), (1.0, 0.0, math.pi / 2), PlanOptions(planner="rrtstar", time_limit=0.3, seed=1))
+    assert res.ok and res.status == "exact"
+    assert _dense_ok(valid, res.path, step=0.01)
+    assert res.path[-1][:2] == (1.0, 0.0)
+    assert abs(math.remainder(res.path[-1][2] - math.pi / 2, 2 * math.pi)) < 1e-9
