@@ -51,3 +51,16 @@ class AssetError(StampError):
 
 class QueryError(StampError):
     """A SPARQL or ASP query does not parse."""
+
+
+class FactError(StampError):
+    """A fact (percept, context or query atom) is not a well-formed ground atom."""
+
+
+class GoalError(StampError):
+    """Goal inference found nothing in the scene that matches the request (the robot goes to Standby).
+
+    Exit status 1: the task failed with a reason, the input itself was well formed.
+    """
+
+    exit_status = 1
