@@ -35,6 +35,8 @@ class Joint:
     lower: float  # rad
     upper: float  # rad
     initial: float = 0.0  # rad
+    origin: Vec3 = (0.0, 0.0, 0.0)  # a point on the axis, object frame (m); (0,0,0) = the part's own centre
+    # axis (0, 0, 0) means the part is rigidly attached to its parent part (a door's handle, a person's hand)
 
 
 @dataclass(frozen=True)
@@ -54,6 +56,7 @@ class Part:
     wall: float = 0.0
     rgba: tuple[float, float, float, float] = (0.7, 0.7, 0.7, 1.0)
     joint: Joint | None = None
+    side: str = ""  # "left"/"right" for a person's arm and hand parts (a person's hands are read from them)
 
 
 @dataclass(frozen=True)
@@ -64,6 +67,7 @@ class AffordanceBox:
     kind: str  # contain, grasp, wrap, support, door_handle, ...
     pose: Pose
     size: Vec3
+    part: str = ""  # the shape part it moves with ("" = the body's base), e.g. the door for a door handle
 
 
 @dataclass(frozen=True)
@@ -115,7 +119,8 @@ class SceneSpec:
             for p in b.get("parts", ()):
                 j = p.get("joint")
                 joint = (
-                    Joint(j.get("parent", ""), tuple(j["axis"]), float(j["lower"]), float(j["upper"]), float(j.get("initial", 0.0)))  # type: ignore[arg-type]
+                    Joint(j.get("parent", ""), tuple(j["axis"]), float(j["lower"]), float(j["upper"]), float(j.get("initial", 0.0)),  # type: ignore[arg-type]
+                          tuple(j.get("origin", (0.0, 0.0, 0.0))))
                     if j
                     else None
                 )
@@ -130,10 +135,11 @@ class SceneSpec:
                         wall=float(p.get("wall", 0.0)),
                         rgba=tuple(p.get("rgba", (0.7, 0.7, 0.7, 1.0))),  # type: ignore[arg-type]
                         joint=joint,
+                        side=str(p.get("side", "")),
                     )
                 )
             affs = tuple(
-                AffordanceBox(a["name"], a["kind"], Pose.from_dict(a.get("pose", {})), tuple(a["size"]))  # type: ignore[arg-type]
+                AffordanceBox(a["name"], a["kind"], Pose.from_dict(a.get("pose", {})), tuple(a["size"]), a.get("part", ""))  # type: ignore[arg-type]
                 for a in b.get("affordances", ())
             )
             bodies.append(

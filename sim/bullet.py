@@ -1,0 +1,68 @@
+"""The only place ``sim`` imports PyBullet: one BulletClient per World (STYLE.md §5).
+
+Other modules of ``sim`` take the client object (``BulletClient``) and the constants re-exported
+here, so no module-global PyBullet connection exists and two Worlds in one process stay apart.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import pybullet as pb
+from pybullet_utils import bullet_client
+
+
+Client = bullet_client.BulletClient
+
+GEOM_BOX = pb.GEOM_BOX
+GEOM_CYLINDER = pb.GEOM_CYLINDER
+GEOM_SPHERE = pb.GEOM_SPHERE
+JOINT_FIXED = pb.JOINT_FIXED
+JOINT_REVOLUTE = pb.JOINT_REVOLUTE
+JOINT_PRISMATIC = pb.JOINT_PRISMATIC
+POSITION_CONTROL = pb.POSITION_CONTROL
+VELOCITY_CONTROL = pb.VELOCITY_CONTROL
+ER_TINY_RENDERER = pb.ER_TINY_RENDERER
+URDF_USE_INERTIA_FROM_FILE = pb.URDF_USE_INERTIA_FROM_FILE
+
+
+def connect(gui: bool = False) -> Any:
+    """A new physics client: DIRECT (headless) unless ``gui`` asks for the window where a display exists.
+
+    DIRECT is passed explicitly because ``None`` tries shared memory first.
+    """
+    if gui and os.environ.get("DISPLAY"):
+        client = bullet_client.BulletClient(connection_mode=pb.GUI)
+    else:
+        client = bullet_client.BulletClient(connection_mode=pb.DIRECT)
+    client.setGravity(0.0, 0.0, -9.81)
+    return client
+
+
+def quat_from_rpy(rpy: tuple[float, float, float]) -> tuple[float, float, float, float]:
+    """Quaternion (x, y, z, w) of roll-pitch-yaw (rad)."""
+    return tuple(pb.getQuaternionFromEuler(rpy))  # type: ignore[return-value]
+
+
+def rpy_from_quat(q: tuple[float, float, float, float]) -> tuple[float, float, float]:
+    """Roll-pitch-yaw (rad) of a quaternion (x, y, z, w)."""
+    return tuple(pb.getEulerFromQuaternion(q))  # type: ignore[return-value]
+
+
+def multiply(pa: Any, qa: Any, pb_: Any, qb: Any) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Compose two transforms: (pa, qa) * (pb, qb)."""
+    p, q = pb.multiplyTransforms(pa, qa, pb_, qb)
+    return tuple(p), tuple(q)
+
+
+def invert(p: Any, q: Any) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Inverse of a transform."""
+    pi, qi = pb.invertTransform(p, q)
+    return tuple(pi), tuple(qi)
+
+
+def rotate(q: Any, v: Any) -> tuple[float, float, float]:
+    """Rotate vector ``v`` by quaternion ``q``."""
+    m = pb.getMatrixFromQuaternion(q)
+    return (m[0] * v[0] + m[1] * v[1] + m[2] * v[2], m[3] * v[0] + m[4] * v[1] + m[5] * v[2], m[6] * v[0] + m[7] * v[1] + m[8] * v[2])

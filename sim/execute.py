@@ -1,0 +1,162 @@
+"""Trajectory execution and grasping: position control with physics stepping, honest contacts.
+
+``follow`` interpolates a :class:`JointTrajectory` at the physics rate and sends position targets
+(with the segment's velocity as feed-forward) to the joints' motors, which respect the URDF's effort
+and velocity limits; the motion succeeds only if the joints really arrive (an arm blocked by the
+table stops there and the result says so). ``close_hand`` closes the fingers until they stop; a
+fixed constraint steadies the object only when *both* fingers touch the same object, so a bad grasp
+fails visibly; ``open_hand`` removes it.
+"""
+
+from __future__ import annotations
+
+import bisect
+from typing import TYPE_CHECKING
+
+from sim import bullet
+from sim.errors import SimError
+from sim.robot import FINGER_CLOSED, FINGER_OPEN
+from sim.types import FINGER_JOINTS, ExecResult, JointTrajectory
+
+if TYPE_CHECKING:
+    from sim.world import World
+
+ANGLE_TOL = 0.03  # rad: a revolute joint counts as arrived
+LINEAR_TOL = 0.01  # m: a prismatic joint (base, finger) counts as arrived
+SETTLE_MAX_S = 1.0  # extra time after the trajectory's end for the motors to catch up
+GRIP_FORCE = 40.0  # N per finger
+GRASP_MAX_FORCE = 80.0  # N: the constraint that steadies a two-finger grasp
+
+
+def follow(world: "World", traj: JointTrajectory) -> ExecResult:
+    """Drive the robot along ``traj``; ok if every joint ends within tolerance of the last waypoint."""
+    robot = world.robot
+    unknown = [n for n in traj.joint_names if n not in robot.limits]
+    if unknown:
+        raise SimError(f"trajectory names joints the robot does not have: {', '.join(unknown)}")
+    if not traj.positions:
+        return ExecResult(True, 0.0, "empty trajectory")
+    if len(traj.times) != len(traj.positions):
+        raise SimError("trajectory has different numbers of times and positions")
+    start = world.sim_time
+    dt = world.client.getPhysicsEngineParameters()["fixedTimeStep"]
+    times, pos = traj.times, traj.positions
+    t = 0.0
+    while t < traj.duration:
+        k = max(0, min(bisect.bisect_right(times, t) - 1, len(times) - 2))
+        t0, t1 = times[k], times[k + 1]
+        a = 0.0 if t1 <= t0 else (t - t0) / (t1 - t0)
+        target = [p0 + a * (p1 - p0) for p0, p1 in zip(pos[k], pos[k + 1])]
+        vel = [0.0 if t1 <= t0 else (p1 - p0) / (t1 - t0) for p0, p1 in zip(pos[k], pos[k + 1])]
+        robot.command(traj.joint_names, target, vel)
+        world.step()
+        t += dt
+    final = pos[-1]
+    robot.command(traj.joint_names, final)
+    waited = 0.0
+    while waited < SETTLE_MAX_S:
+        if not _off(world, traj.joint_names, final):
+            break
+        world.step()
+        waited += dt
+    off = _off(world, traj.joint_names, final)
+    elapsed = world.sim_time - start
+    if off:
+        worst = ", ".join(f"{n} off by {e:.3f}" for n, e in off[:3])
+        return ExecResult(False, elapsed, f"did not reach the trajectory's end: {worst}")
+    return ExecResult(True, elapsed, "")
+
+
+def _off(world: "World", names: tuple[str, ...], target: tuple[float, ...]) -> list[tuple[str, float]]:
+    robot = world.robot
+    now = robot.joint_positions(names)
+    out = []
+    for n, q, g in zip(names, now, target):
+        tol = LINEAR_TOL if n.startswith("base_x") or n.startswith("base_y") or "finger" in n else ANGLE_TOL
+        if abs(q - g) > tol:
+            out.append((n, abs(q - g)))
+    return sorted(out, key=lambda e: -e[1])
+
+
+def _move_fingers(world: "World", hand: str, target: float, max_s: float) -> float:
+    """Drive both fingers toward ``target`` until they stop moving; returns the simulated time used."""
+    robot = world.robot
+    names = FINGER_JOINTS[hand]
+    for n in names:
+        robot.c.setJointMotorControl2(robot.id, robot.joint_index[n], bullet.POSITION_CONTROL, targetPosition=target,
+                                      force=GRIP_FORCE, maxVelocity=robot.max_velocity[n], positionGain=0.3, velocityGain=1.0)
+    start = world.sim_time
+    steps = 0
+    while world.sim_time - start < max_s:
+        world.step()
+        steps += 1
+        if steps > 12 and steps % 6 == 0:
+            states = [robot.c.getJointState(robot.id, robot.joint_index[n]) for n in names]
+            if all(abs(s[0] - target) < 5e-4 or abs(s[1]) < 2e-3 for s in states):
+                break
+    return world.sim_time - start
+
+
+def touched(world: "World", hand: str) -> tuple[set[str], set[str]]:
+    """Scene objects each finger (f1, f2) of a hand touches now."""
+    out: list[set[str]] = []
+    for link in world.robot.finger_links(hand):
+        names = set()
+        for cp in world.client.getContactPoints(bodyA=world.robot_id, linkIndexA=link):
+            n = world.name_of(cp[2])
+            if n is not None:
+                names.add(n)
+        out.append(names)
+    return out[0], out[1]
+
+
+def close_hand(world: "World", hand: str) -> ExecResult:
+    """Close a gripper; attach the object both fingers touch (if any)."""
+    if world.held_by(hand):
+        return ExecResult(True, 0.0, f"already holding {world.held_by(hand)}")
+    used = _move_fingers(world, hand, FINGER_CLOSED, 1.5)
+    f1, f2 = touched(world, hand)
+    both = sorted(f1 & f2)
+    if both:
+        attach(world, hand, both[0])
+        return ExecResult(True, used, f"holding {both[0]}")
+    if f1 or f2:
+        return ExecResult(True, used, f"only one finger touches {sorted(f1 | f2)[0]}: no grasp")
+    return ExecResult(True, used, "closed on nothing")
+
+
+def open_hand(world: "World", hand: str) -> ExecResult:
+    """Open a gripper fully; releases what it held."""
+    release(world, hand)
+    used = _move_fingers(world, hand, FINGER_OPEN, 1.0)
+    return ExecResult(True, used, "")
+
+
+def attach(world: "World", hand: str, obj: str) -> None:
+    """Steady ``obj`` in ``hand`` with a fixed constraint at their current relative pose."""
+    tool = world.robot.tool_link(hand)
+    tp, tq = world.tool_pose(hand)
+    op, oq = world.client.getBasePositionAndOrientation(world.body_id(obj))  # constraint frames are inertial frames
+    rel_p, rel_q = bullet.multiply(*bullet.invert(tp, tq), op, oq)
+    cid = world.client.createConstraint(world.robot_id, tool, world.body_id(obj), -1, bullet.JOINT_FIXED, (0, 0, 0),
+                                        rel_p, (0, 0, 0), rel_q, (0, 0, 0, 1))
+    world.client.changeConstraint(cid, maxForce=GRASP_MAX_FORCE)
+    world.grasps[hand] = (obj, cid)
+    world.grasp_rel[hand] = (rel_p, rel_q)
+
+
+def release(world: "World", hand: str) -> None:
+    """Remove a hand's grasp constraint (the object then rests on the fingers or falls)."""
+    g = world.grasps.pop(hand, None)
+    world.grasp_rel.pop(hand, None)
+    if g is not None:
+        world.client.removeConstraint(g[1])
+
+
+def carry_held(world: "World") -> None:
+    """After teleporting joints, put each held object back at its pose relative to the hand."""
+    for hand, (obj, _) in world.grasps.items():
+        rel_p, rel_q = world.grasp_rel[hand]
+        p, q = bullet.multiply(*world.tool_pose(hand), rel_p, rel_q)
+        world.client.resetBasePositionAndOrientation(world.body_id(obj), p, q)
+        world.client.resetBaseVelocity(world.body_id(obj), (0, 0, 0), (0, 0, 0))

@@ -1,0 +1,111 @@
+"""Liquids as particles: a drink is a set of small spheres, so pouring is physical and measurable.
+
+A container whose spec has ``liquid_particles > 0`` is filled at build time: the spheres are laid
+out layer by layer from the bottom of its contain box. Fractions are counted against contain
+boxes (a particle is in a container when its centre lies inside that container's contain box).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+from sim import bullet
+from sim.errors import SimError
+from sim.types import BodySpec
+
+if TYPE_CHECKING:
+    from sim.world import World
+
+PARTICLE_RADIUS = 0.0065  # m
+PARTICLE_MASS = 0.002  # kg (a 13 mm drop of water weighs about 1 g; a little heavier settles faster)
+SPACING = 2.05 * PARTICLE_RADIUS
+
+
+def fill(c: Any, world: "World", spec: BodySpec, n: int) -> list[int]:
+    """Create ``n`` particles inside the contain box of ``spec``'s body; returns their body ids."""
+    box = next((a for a in spec.affordances if a.kind == "contain"), None)
+    if box is None:
+        raise SimError(f"{spec.name} has liquid particles but no contain affordance to hold them")
+    fp, fq = world.part_frame(spec.name, box.part)
+    bp, bq = bullet.multiply(fp, fq, box.pose.xyz, bullet.quat_from_rpy(box.pose.rpy))
+    sx, sy, sz = (s / 2 - PARTICLE_RADIUS - 0.002 for s in box.size)
+    if min(sx, sy) < 0:
+        raise SimError(f"{spec.name}: contain box {box.name} is too small for {2 * PARTICLE_RADIUS:.3f} m particles")
+    # grid points of one layer that fit in the inscribed ellipse (works for round and square cups alike)
+    nx, ny = int(2 * sx // SPACING) + 1, int(2 * sy // SPACING) + 1
+    layer = []
+    for i in range(nx):
+        for j in range(ny):
+            x = -sx + i * SPACING if nx > 1 else 0.0
+            y = -sy + j * SPACING if ny > 1 else 0.0
+            if (x / max(sx, 1e-6)) ** 2 + (y / max(sy, 1e-6)) ** 2 <= 1.0 + 1e-9:
+                layer.append((x, y))
+    if not layer:
+        layer = [(0.0, 0.0)]
+    col = c.createCollisionShape(bullet.GEOM_SPHERE, radius=PARTICLE_RADIUS)
+    vis = c.createVisualShape(bullet.GEOM_SPHERE, radius=PARTICLE_RADIUS, rgbaColor=_colour(spec))
+    ids = []
+    for k in range(n):
+        x, y = layer[k % len(layer)]
+        z = -sz + (k // len(layer)) * SPACING
+        p, _ = bullet.multiply(bp, bq, (x, y, z), (0, 0, 0, 1))
+        pid = c.createMultiBody(PARTICLE_MASS, col, vis, basePosition=p)
+        c.changeDynamics(pid, -1, lateralFriction=0.05, spinningFriction=0.0, rollingFriction=0.0, restitution=0.0,
+                         linearDamping=0.1, angularDamping=0.1)
+        ids.append(pid)
+    return ids
+
+
+def _colour(spec: BodySpec) -> tuple[float, float, float, float]:
+    """The drink's colour: ``extra['liquid_rgba']`` from the ontology, else a neutral brown."""
+    rgba = spec.extra.get("liquid_rgba")
+    return tuple(rgba) if rgba else (0.45, 0.28, 0.12, 1.0)  # type: ignore[return-value]
+
+
+def _inside(world: "World", pos: tuple[float, ...], container: str) -> bool:
+    b = world.built(container)
+    for a in b.spec.affordances:
+        if a.kind != "contain":
+            continue
+        fp, fq = world.part_frame(container, a.part)
+        bp, bq = bullet.multiply(fp, fq, a.pose.xyz, bullet.quat_from_rpy(a.pose.rpy))
+        ip, iq = bullet.invert(bp, bq)
+        local, _ = bullet.multiply(ip, iq, pos, (0, 0, 0, 1))
+        if all(abs(local[i]) <= a.size[i] / 2 for i in range(3)):
+            return True
+    return False
+
+
+def counts(world: "World", drink: str) -> dict[str, int]:
+    """How many particles of ``drink`` are in each container (key ``spilled`` for the rest)."""
+    containers = [n for n, b in world.bodies.items() if any(a.kind == "contain" for a in b.spec.affordances)]
+    out: dict[str, int] = {}
+    for pid in world.particles.get(drink, []):
+        pos = world.client.getBasePositionAndOrientation(pid)[0]
+        where = next((cn for cn in containers if _inside(world, pos, cn)), "spilled")
+        out[where] = out.get(where, 0) + 1
+    return out
+
+
+def _total(world: "World", drink: str) -> int:
+    n = len(world.particles.get(drink, []))
+    if n == 0:
+        raise SimError(f"{drink} has no liquid particles in this scene (drinks with particles: {', '.join(world.particles) or 'none'})")
+    return n
+
+
+def fraction_in(world: "World", drink: str, container: str) -> float:
+    """Fraction of ``drink``'s particles inside ``container``'s contain box."""
+    return counts(world, drink).get(container, 0) / _total(world, drink)
+
+
+def spilled(world: "World", drink: str) -> float:
+    """Fraction of ``drink``'s particles in no container."""
+    return counts(world, drink).get("spilled", 0) / _total(world, drink)
+
+
+def mean_height(world: "World", drink: str) -> float:
+    """Mean particle height (m): a cheap way to see a liquid settle or pour."""
+    ids = world.particles.get(drink, [])
+    return sum(world.client.getBasePositionAndOrientation(i)[0][2] for i in ids) / max(1, len(ids)) if ids else math.nan

@@ -1,0 +1,88 @@
+"""Pictures of the world: PNG snapshots and GIF recordings through PyBullet's software renderer (no display).
+
+The default camera looks from behind and above the robot's right shoulder at the middle of the
+scene's bodies, so the robot, the table and the person are in the picture.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Sequence
+
+import numpy as np
+
+from sim import bullet
+
+if TYPE_CHECKING:
+    from sim.world import World
+
+
+@dataclass(frozen=True)
+class Camera:
+    """An orbit camera: look at ``target`` from ``distance`` m, ``yaw``/``pitch`` in degrees."""
+
+    target: tuple[float, float, float] = (0.6, 0.0, 0.8)
+    distance: float = 2.4
+    yaw: float = -60.0
+    pitch: float = -28.0
+    fov: float = 55.0
+
+
+def default_camera(world: "World") -> Camera:
+    """A camera that frames the robot and every scene body."""
+    c = world.client
+    pts = [world.robot.base_pose()[:2] + (0.9,)]
+    for b in world.bodies.values():
+        lo, hi = c.getAABB(b.id, -1)
+        pts.append(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2))
+    xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+    target = ((min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2, 0.7)
+    extent = max(max(xs) - min(xs), max(ys) - min(ys), 1.0)
+    return Camera(target=target, distance=1.1 * extent + 1.0, yaw=-55.0, pitch=-32.0)
+
+
+def snapshot(world: "World", path: str | None = None, camera: Camera | None = None, size: tuple[int, int] = (640, 480)) -> Any:
+    """Render an RGB image (H x W x 3 uint8); write it to ``path`` as PNG when given."""
+    cam = camera or default_camera(world)
+    w, h = size
+    view = world.client.computeViewMatrixFromYawPitchRoll(cam.target, cam.distance, cam.yaw, cam.pitch, 0.0, 2)
+    proj = world.client.computeProjectionMatrixFOV(cam.fov, w / h, 0.05, 30.0)
+    _, _, rgba, _, _ = world.client.getCameraImage(w, h, view, proj, renderer=bullet.ER_TINY_RENDERER,
+                                                   lightDirection=(1.0, -0.6, 2.0), shadow=1)
+    img = np.reshape(np.asarray(rgba, dtype=np.uint8), (h, w, 4))[:, :, :3]
+    if path:
+        from PIL import Image  # lazily: only pictures need pillow
+
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Image.fromarray(img).save(path)
+    return img
+
+
+class Recorder:
+    """Collects a frame every ``every_s`` simulated seconds while the world steps."""
+
+    def __init__(self, every_s: float, camera: Camera | None, size: tuple[int, int]) -> None:
+        self.every_s = every_s
+        self.camera = camera
+        self.size = size
+        self.frames: list[Any] = []
+        self._next = -math.inf
+
+    def tick(self, world: "World") -> None:
+        """Called after each physics step."""
+        if world.sim_time >= self._next:
+            self._next = world.sim_time + self.every_s
+            self.frames.append(snapshot(world, None, self.camera, self.size))
+
+
+def save_gif(frames: Sequence[Any], path: str, every_s: float) -> None:
+    """Write frames as an animated GIF (one loop, real-time speed)."""
+    from PIL import Image
+
+    if not frames:
+        raise ValueError("no frames recorded (call start_recording() before moving)")
+    images = [Image.fromarray(f) for f in frames]
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    images[0].save(path, save_all=True, append_images=images[1:], duration=int(every_s * 1000), loop=0)

@@ -1,0 +1,203 @@
+"""The robot model in a World: joint maps, home pose, forward kinematics and inverse kinematics.
+
+The URDF is ``sim/assets/robot/stamp_robot.urdf`` (written by ``sim/assets/make_robot.py``); the
+joint names are the ones fixed in :mod:`sim.types`. The base moves through the virtual joints
+``base_x``, ``base_y``, ``base_yaw``, so the robot is loaded with a fixed root and every motion
+(base, waist, arms, fingers) is a joint motion under position control.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+from sim import bullet
+from sim.errors import SimAssetError
+from sim.types import ARM_JOINTS, BASE_JOINTS, FINGER_JOINTS, TOOL_LINKS, WAIST_JOINTS
+
+URDF = Path(__file__).resolve().parent / "assets" / "robot" / "stamp_robot.urdf"
+
+# Home pose: arms forward-down with bent elbows, hands above table height in front of the chest,
+# grippers open. Values per arm j1..j6 (j2 positive = outward for both arms).
+HOME_ARM = (0.35, 0.12, 0.0, 1.75, 0.0, -0.45)
+HOME_WAIST = (0.0, 0.0)
+FINGER_OPEN = 0.05
+FINGER_CLOSED = 0.0
+
+Vec = tuple[float, ...]
+
+
+class Robot:
+    """The loaded robot: body id, joint and link indices by name, limits, FK and IK.
+
+    :param client: the World's BulletClient
+    :param base: start pose of the base (x, y in m, yaw in rad)
+    :param urdf: path of the URDF (default: sim's own model)
+    """
+
+    def __init__(self, client: Any, base: tuple[float, float, float] = (0.0, 0.0, 0.0), urdf: str | Path | None = None) -> None:
+        path = Path(urdf) if urdf else URDF
+        if not path.is_file():
+            raise SimAssetError(str(path))  # pybullet's own message does not name the file
+        self.c = client
+        self.urdf = path
+        try:
+            self.id: int = client.loadURDF(str(path), basePosition=(0, 0, 0), useFixedBase=True)
+        except Exception as exc:  # pybullet.error: "Cannot load URDF file."
+            raise SimAssetError(str(path), f"cannot be loaded ({exc})") from exc
+        self.joint_index: dict[str, int] = {}
+        self.link_index: dict[str, int] = {client.getBodyInfo(self.id)[0].decode(): -1}
+        self.limits: dict[str, tuple[float, float]] = {}
+        self.max_velocity: dict[str, float] = {}
+        self.max_effort: dict[str, float] = {}
+        self.movable: list[str] = []  # joints in pybullet's DoF order (what IK returns)
+        for j in range(client.getNumJoints(self.id)):
+            info = client.getJointInfo(self.id, j)
+            name = info[1].decode()
+            self.joint_index[name] = j
+            self.link_index[info[12].decode()] = j
+            if info[2] != bullet.JOINT_FIXED:
+                self.movable.append(name)
+                self.limits[name] = (float(info[8]), float(info[9]))
+                self.max_velocity[name] = float(info[11])
+                self.max_effort[name] = float(info[10])
+        for name in self.movable:  # no default velocity motors: they would hold joints at 0
+            client.setJointMotorControl2(self.id, self.joint_index[name], bullet.VELOCITY_CONTROL, force=0)
+        for hand in FINGER_JOINTS:
+            for f in FINGER_JOINTS[hand]:
+                client.changeDynamics(self.id, self.joint_index[f], lateralFriction=1.5, spinningFriction=0.01, frictionAnchor=1)
+        self.set_joint_positions(BASE_JOINTS, base)
+        self.set_joint_positions(self.home_names(), self.home_values())
+        self.hold_current()
+
+    # --- names ----------------------------------------------------------------------------------
+    @staticmethod
+    def home_names() -> tuple[str, ...]:
+        """The joints the home pose sets (waist, arms, fingers)."""
+        names = list(WAIST_JOINTS)
+        for hand in ("left_hand", "right_hand"):
+            names += list(ARM_JOINTS[hand]) + list(FINGER_JOINTS[hand])
+        return tuple(names)
+
+    @staticmethod
+    def home_values() -> tuple[float, ...]:
+        """The home pose, in the order of :meth:`home_names`."""
+        vals = list(HOME_WAIST)
+        for _ in ("left_hand", "right_hand"):
+            vals += list(HOME_ARM) + [FINGER_OPEN, FINGER_OPEN]
+        return tuple(vals)
+
+    def tool_link(self, hand: str) -> int:
+        """Link index of a hand's tool point (``left_hand`` / ``right_hand``)."""
+        return self.link_index[TOOL_LINKS[hand]]
+
+    def finger_links(self, hand: str) -> tuple[int, int]:
+        """Link indices of a hand's two fingers (f1, f2)."""
+        return tuple(self.joint_index[f] for f in FINGER_JOINTS[hand])  # type: ignore[return-value]
+
+    def hand_links(self, hand: str) -> frozenset[int]:
+        """The wrist (palm), fingers and tool links of a hand: what may touch a held object."""
+        side = hand.split("_")[0]
+        return frozenset(i for n, i in self.link_index.items() if n.startswith(f"{side}_wrist") or n.startswith(f"{side}_finger") or n == f"{side}_tool")
+
+    # --- state ----------------------------------------------------------------------------------
+    def joint_positions(self, names: Sequence[str]) -> tuple[float, ...]:
+        """Current positions of the named joints."""
+        return tuple(float(self.c.getJointState(self.id, self.joint_index[n])[0]) for n in names)
+
+    def set_joint_positions(self, names: Sequence[str], values: Sequence[float]) -> None:
+        """Teleport the named joints (no physics; for planning probes and set-up)."""
+        for n, v in zip(names, values, strict=True):
+            self.c.resetJointState(self.id, self.joint_index[n], float(v), 0.0)
+
+    def hold_current(self, names: Sequence[str] | None = None) -> None:
+        """Position motors that hold the named (default: all movable) joints where they are."""
+        for n in names or self.movable:
+            j = self.joint_index[n]
+            self.c.setJointMotorControl2(self.id, j, bullet.POSITION_CONTROL, targetPosition=self.c.getJointState(self.id, j)[0],
+                                         force=self.max_effort[n], maxVelocity=self.max_velocity[n], positionGain=0.3, velocityGain=1.0)
+
+    def command(self, names: Sequence[str], targets: Sequence[float], velocities: Sequence[float] | None = None) -> None:
+        """Position-control targets for the named joints (within their effort and velocity limits)."""
+        for k, n in enumerate(names):
+            j = self.joint_index[n]
+            kw: dict[str, float] = {}
+            if velocities is not None:
+                kw["targetVelocity"] = float(velocities[k])
+            self.c.setJointMotorControl2(self.id, j, bullet.POSITION_CONTROL, targetPosition=float(targets[k]), force=self.max_effort[n],
+                                         maxVelocity=self.max_velocity[n], positionGain=0.3, velocityGain=1.0, **kw)
+
+    def link_pose(self, link: int) -> tuple[Vec, Vec]:
+        """World pose (position, quaternion xyzw) of a link index (-1 = root)."""
+        if link == -1:
+            p, q = self.c.getBasePositionAndOrientation(self.id)
+            return tuple(p), tuple(q)
+        s = self.c.getLinkState(self.id, link, computeForwardKinematics=True)
+        return tuple(s[4]), tuple(s[5])
+
+    def base_pose(self) -> tuple[float, float, float]:
+        """The base (x, y, yaw)."""
+        return self.joint_positions(BASE_JOINTS)  # type: ignore[return-value]
+
+    # --- inverse kinematics ---------------------------------------------------------------------
+    def ik(self, hand: str, target_pos: Sequence[float], target_orn: Sequence[float] | None = None,
+           seeds: Sequence[Sequence[float]] = (), use_waist: bool = False, pos_tol: float = 0.01,
+           orn_tol: float = math.radians(10.0)) -> tuple[float, ...] | None:
+        """Joint values reaching a tool pose, or None; the robot is left as it was.
+
+        PyBullet's damped-least-squares IK runs from the current pose, the given seeds and a few
+        built-in ones; joints outside the chain (base, other arm, fingers, waist unless
+        ``use_waist``) are frozen by resetting them after every call. Each answer is checked by
+        forward kinematics (position within ``pos_tol`` m, orientation within ``orn_tol`` rad).
+
+        :returns: values for ``ARM_JOINTS[hand]`` (prefixed by ``WAIST_JOINTS`` if ``use_waist``)
+        """
+        chain = (list(WAIST_JOINTS) if use_waist else []) + list(ARM_JOINTS[hand])
+        saved = self.joint_positions(self.movable)
+        damping = [0.05 if n in chain else 100.0 for n in self.movable]  # high damping keeps non-chain joints still
+        start = self.joint_positions(chain)
+        tries = [start, *[tuple(s) for s in seeds], *self._builtin_seeds(chain)]
+        link = self.tool_link(hand)
+        best: tuple[float, ...] | None = None
+        try:
+            for seed in tries:
+                self.set_joint_positions(self.movable, saved)
+                self.set_joint_positions(chain, seed)
+                for _ in range(8):
+                    # no null-space limits: with them PyBullet pulls toward restPoses and stalls short of the target
+                    kw: dict[str, Any] = dict(jointDamping=damping, maxNumIterations=80, residualThreshold=1e-5)
+                    if target_orn is not None:
+                        sol = self.c.calculateInverseKinematics(self.id, link, list(target_pos), list(target_orn), **kw)
+                    else:
+                        sol = self.c.calculateInverseKinematics(self.id, link, list(target_pos), **kw)
+                    vals = {n: sol[k] for k, n in enumerate(self.movable)}
+                    q = tuple(min(max(vals[n], self.limits[n][0]), self.limits[n][1]) for n in chain)
+                    self.set_joint_positions(chain, q)
+                    if self._reached(link, target_pos, target_orn, pos_tol * 0.3, orn_tol * 0.3):
+                        break
+                if self._reached(link, target_pos, target_orn, pos_tol, orn_tol):
+                    best = self.joint_positions(chain)
+                    break
+        finally:
+            self.set_joint_positions(self.movable, saved)
+        return best
+
+    def _reached(self, link: int, pos: Sequence[float], orn: Sequence[float] | None, pos_tol: float, orn_tol: float) -> bool:
+        p, q = self.link_pose(link)
+        if math.dist(p, pos) > pos_tol:
+            return False
+        if orn is None:
+            return True
+        dot = abs(sum(a * b for a, b in zip(q, orn)))
+        return 2.0 * math.acos(min(1.0, dot)) <= orn_tol
+
+    def _builtin_seeds(self, chain: Sequence[str]) -> list[tuple[float, ...]]:
+        """Seeds spread over the arm's typical working postures (deterministic)."""
+        arm_seeds = [HOME_ARM, (0.9, 0.1, 0.0, 1.0, 0.0, 0.0), (1.2, 0.3, -0.8, 1.2, 0.8, 0.3), (0.6, 0.4, 0.8, 1.6, -0.8, -0.4),
+                     (1.5, 0.0, 0.0, 0.5, 0.0, 0.5), (0.3, 0.6, -1.2, 2.0, 1.2, 0.0),
+                     # hand rolled half a turn: the other way round the approach axis
+                     (0.6, 0.1, 0.0, 1.4, 2.9, 0.4), (0.6, 0.1, 0.0, 1.4, -2.9, 0.4), (0.8, 0.2, 1.5, 1.2, 1.5, 0.2),
+                     (0.8, 0.2, -1.5, 1.2, -1.5, 0.2)]
+        extra = len(chain) - 6
+        return [tuple([0.0] * extra + list(s)) for s in arm_seeds]

@@ -1,0 +1,299 @@
+"""The PyBullet world of one scene: the robot, every scene object from its ontology geometry, liquids.
+
+Usage::
+
+    world = World(SceneSpec.from_dict(scene_description(graph, "cup_table")), seed=0)
+    q = world.ik("right_hand", world.affordance_world("obj_mug", "wrap")[0])
+    world.follow(trajectory)            # position control + physics, simulated time
+    world.close_hand("right_hand"); world.held_by("right_hand")  # -> "obj_mug" when both fingers hold it
+    facts = world.perceive()            # Percepts with the vocabulary of rules/README.md
+
+Poses returned by the World are ``(position, quaternion xyzw)`` tuples in the world frame (m).
+For collision checking (``sim.collision``) it exposes ``client``, ``robot_id``, ``joint_index``
+(joint name -> index), ``link_index`` and ``obstacle_ids`` (every scene body; not the particles).
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from typing import Any, Sequence
+
+from sim import bullet, execute, liquid, perception, render
+from sim.bodies import Built, build
+from sim.errors import SimError
+from sim.robot import Robot
+from sim.types import BodySpec, ExecResult, JointTrajectory, Percepts, SceneSpec
+
+TIME_STEP = 1.0 / 240.0
+SETTLE_S = 0.4  # physics run once after building so objects and particles come to rest
+RANDOM_POS_M = 0.03  # randomize=1.0 moves each movable object up to 3 cm ...
+RANDOM_YAW_RAD = math.radians(8.0)  # ... and turns it up to 8 degrees about the vertical
+Pose7 = tuple[tuple[float, ...], tuple[float, ...]]
+
+
+class World:
+    """A simulated scene with the robot in it, headless unless ``gui``.
+
+    :param scene: the scene (bodies from the knowledge base, robot start)
+    :param seed: seed of the randomization (None = no randomization whatever ``randomize`` says)
+    :param randomize: 0..1, scale of the random offsets of movable objects (1 = 3 cm, 8 degrees)
+    :param gui: open PyBullet's window where a display exists
+    """
+
+    def __init__(self, scene: SceneSpec, *, seed: int | None = None, randomize: float = 0.0, gui: bool = False) -> None:
+        self.scene = scene
+        self.client = bullet.connect(gui)
+        self.client.setTimeStep(TIME_STEP)
+        self.client.setPhysicsEngineParameter(numSolverIterations=60)
+        plane = self.client.createCollisionShape(bullet.GEOM_BOX, halfExtents=(15, 15, 0.05))
+        plane_vis = self.client.createVisualShape(bullet.GEOM_BOX, halfExtents=(15, 15, 0.05), rgbaColor=(0.86, 0.84, 0.80, 1))
+        self.floor_id = self.client.createMultiBody(0, plane, plane_vis, basePosition=(0, 0, -0.05))
+        self.robot = Robot(self.client, scene.robot.base, scene.robot.urdf)
+        self.robot_id = self.robot.id
+        self.joint_index = self.robot.joint_index
+        self.link_index = self.robot.link_index
+        self.bodies: dict[str, Built] = {}
+        rng = random.Random(seed)
+        scale = randomize if seed is not None else 0.0
+        for spec in scene.bodies:
+            self.bodies[spec.name] = build(self.client, spec, self._start_pose(spec, rng, scale))
+        self._hold_articulations()
+        self.obstacle_ids = [b.id for b in self.bodies.values()]
+        self.particles: dict[str, list[int]] = {}  # drink -> particle body ids
+        for spec in scene.bodies:
+            if spec.liquid_particles > 0:
+                self.particles.setdefault(spec.liquid or spec.name, []).extend(
+                    liquid.fill(self.client, self, spec, spec.liquid_particles))
+        self.grasps: dict[str, tuple[str, int]] = {}  # hand -> (object name, constraint id)
+        self.grasp_rel: dict[str, Pose7] = {}  # hand -> held object pose in the tool frame
+        self.sim_time = 0.0
+        self.recorder: render.Recorder | None = None
+        self.step_seconds(SETTLE_S, count_time=False)
+
+    # --- set-up ---------------------------------------------------------------------------------
+    def _start_pose(self, spec: BodySpec, rng: random.Random, scale: float) -> Pose7:
+        x, y, z = spec.pose.xyz
+        roll, pitch, yaw = spec.pose.rpy
+        if scale > 0 and spec.mass > 0:  # only movable objects; furniture and people stay where the scene puts them
+            x += rng.uniform(-1, 1) * RANDOM_POS_M * scale
+            y += rng.uniform(-1, 1) * RANDOM_POS_M * scale
+            yaw += rng.uniform(-1, 1) * RANDOM_YAW_RAD * scale
+        lift = 0.001 if spec.mass > 0 else 0.0  # 1 mm up: no initial penetration of what it stands on
+        return (x, y, z + lift), bullet.quat_from_rpy((roll, pitch, yaw))
+
+    def _hold_articulations(self) -> None:
+        """Doors turn against a little friction; a person's arms hold their pose; hands follow ``extends_hand``."""
+        for b in self.bodies.values():
+            for name, j in b.revolute.items():
+                part = next(p for p in b.spec.parts if p.name == name)
+                if part.side:  # a person's arm
+                    extended = b.spec.extends_hand == part.side
+                    self._set_arm(b, j, part, extended)
+                else:
+                    angle = b.spec.door_angle if b.spec.door_angle is not None else (part.joint.initial if part.joint else 0.0)
+                    self.client.resetJointState(b.id, j, angle)
+                    self.client.setJointMotorControl2(b.id, j, bullet.VELOCITY_CONTROL, targetVelocity=0, force=1.5)
+
+    def _set_arm(self, b: Built, j: int, part: Any, extended: bool) -> None:
+        angle = part.joint.upper if extended else part.joint.initial
+        self.client.resetJointState(b.id, j, angle)
+        self.client.setJointMotorControl2(b.id, j, bullet.POSITION_CONTROL, targetPosition=angle, force=200)
+
+    def set_person_hand(self, person: str, side: str, extended: bool) -> None:
+        """Put a person's ``side`` arm forward (``extended``) or down, at once."""
+        b = self.built(person)
+        for name, j in b.revolute.items():
+            part = next(p for p in b.spec.parts if p.name == name)
+            if part.side == side:
+                self._set_arm(b, j, part, extended)
+                return
+        raise SimError(f"{person} has no {side} arm (a part with stamp:side {side!r} and a joint)")
+
+    # --- names and poses ------------------------------------------------------------------------
+    def names(self) -> list[str]:
+        """Names of the scene bodies (individuals of the scene file)."""
+        return list(self.bodies)
+
+    def built(self, name: str) -> Built:
+        """The built body of a scene individual."""
+        try:
+            return self.bodies[name]
+        except KeyError:
+            raise SimError(f"no body {name!r} in scene {self.scene.name} (bodies: {', '.join(self.bodies)})") from None
+
+    def body_id(self, name: str) -> int:
+        """PyBullet id of a scene body."""
+        return self.built(name).id
+
+    def name_of(self, body_id: int) -> str | None:
+        """Scene name of a PyBullet body id (None for the robot, floor and particles)."""
+        for n, b in self.bodies.items():
+            if b.id == body_id:
+                return n
+        return None
+
+    def body_pose(self, name: str) -> Pose7:
+        """World pose of a scene body's frame (the object frame of the ontology, not its centre of mass)."""
+        b = self.built(name)
+        p, q = self.client.getBasePositionAndOrientation(b.id)  # PyBullet reports the inertial frame
+        info = self.client.getDynamicsInfo(b.id, -1)
+        return bullet.multiply(p, q, *bullet.invert(info[3], info[4]))
+
+    def link_pose(self, name: str) -> Pose7:
+        """World pose of a robot link by name (e.g. ``right_tool``, ``chest``)."""
+        if name not in self.link_index:
+            raise SimError(f"robot has no link {name!r}")
+        return self.robot.link_pose(self.link_index[name])
+
+    def tool_pose(self, hand: str) -> Pose7:
+        """World pose of a hand's tool point (between the fingertips; +z = approach direction)."""
+        return self.robot.link_pose(self.robot.tool_link(hand))
+
+    def part_frame(self, name: str, part: str) -> Pose7:
+        """World pose of the object-frame origin as carried by ``part`` (differs from the body pose for doors and arms)."""
+        b = self.built(name)
+        link = b.link_of_part.get(part, -1) if part else -1
+        if link == -1:
+            return self.body_pose(name)
+        s = self.client.getLinkState(b.id, link, computeForwardKinematics=True)
+        fp, fq = b.joint_frame[link]
+        ip, iq = bullet.invert(fp, fq)
+        return bullet.multiply(s[4], s[5], ip, iq)
+
+    def affordance_world(self, name: str, affordance: str) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+        """World centre, orientation and full size of an affordance box of a body.
+
+        :param affordance: the affordance individual (``aff_mug_handle``) or its kind (``grasp``; the first of that kind)
+        """
+        b = self.built(name)
+        for a in b.spec.affordances:
+            if affordance in (a.name, a.kind):
+                fp, fq = self.part_frame(name, a.part)
+                p, q = bullet.multiply(fp, fq, a.pose.xyz, bullet.quat_from_rpy(a.pose.rpy))
+                return p, q, tuple(a.size)
+        kinds = ", ".join(f"{a.name} ({a.kind})" for a in b.spec.affordances) or "none"
+        raise SimError(f"{name} has no affordance {affordance!r} (it has: {kinds})")
+
+    def door_angle(self, name: str) -> float | None:
+        """Opening angle of a body's door (rad, 0 = closed), or None if it has no door."""
+        b = self.built(name)
+        for part, j in b.revolute.items():
+            if not next(p for p in b.spec.parts if p.name == part).side:
+                return float(self.client.getJointState(b.id, j)[0])
+        return None
+
+    # --- the robot ------------------------------------------------------------------------------
+    def joint_positions(self, names: Sequence[str]) -> tuple[float, ...]:
+        """Current positions of robot joints by name."""
+        return self.robot.joint_positions(names)
+
+    def set_joint_positions(self, names: Sequence[str], values: Sequence[float]) -> None:
+        """Teleport robot joints (no physics) and hold them there; a held object moves with its hand."""
+        self.robot.set_joint_positions(names, values)
+        self.robot.hold_current(names)
+        execute.carry_held(self)
+
+    def ik(self, hand: str, target_pos: Sequence[float], target_orn: Sequence[float] | None = None,
+           seeds: Sequence[Sequence[float]] = (), use_waist: bool = False) -> tuple[float, ...] | None:
+        """Arm (and waist) joint values putting ``hand``'s tool point at a world pose; None if unreachable.
+
+        Verified by forward kinematics (1 cm, 10 degrees); see :meth:`sim.robot.Robot.ik`.
+        """
+        return self.robot.ik(hand, target_pos, target_orn, seeds, use_waist)
+
+    def follow(self, traj: JointTrajectory) -> ExecResult:
+        """Execute a joint trajectory (arms, waist, base) with position control and physics stepping."""
+        return execute.follow(self, traj)
+
+    def open_hand(self, hand: str) -> ExecResult:
+        """Open a gripper; releases whatever it held."""
+        return execute.open_hand(self, hand)
+
+    def close_hand(self, hand: str) -> ExecResult:
+        """Close a gripper until its fingers stop; it holds an object only if both fingers touch it."""
+        return execute.close_hand(self, hand)
+
+    def held_by(self, hand: str) -> str | None:
+        """The object a hand holds (after a successful close_hand), or None."""
+        g = self.grasps.get(hand)
+        return g[0] if g else None
+
+    # --- physics, state -------------------------------------------------------------------------
+    def step_seconds(self, seconds: float, count_time: bool = True) -> None:
+        """Run the physics for ``seconds`` of simulated time."""
+        for _ in range(max(1, int(round(seconds / TIME_STEP)))):
+            self.step()
+        if not count_time:
+            self.sim_time = 0.0
+
+    def step(self) -> None:
+        """One physics step (records a frame when a recording is running)."""
+        self.client.stepSimulation()
+        self.sim_time += TIME_STEP
+        if self.recorder is not None:
+            self.recorder.tick(self)
+
+    def save_state(self) -> int:
+        """Snapshot of the physics and of the grasps; give it to :meth:`restore_state`."""
+        sid = int(self.client.saveState())
+        self._saved = getattr(self, "_saved", {})
+        self._saved[sid] = (dict(self.grasps), self.sim_time)
+        return sid
+
+    def restore_state(self, sid: int) -> None:
+        """Go back to a snapshot of :meth:`save_state` (grasp constraints are re-made as they were)."""
+        grasps, t = self._saved[sid]
+        for hand in list(self.grasps):
+            execute.release(self, hand)
+        self.client.restoreState(stateId=sid)
+        self.sim_time = t
+        self.robot.hold_current()
+        for hand, (obj, _) in grasps.items():
+            execute.attach(self, hand, obj)
+
+    # --- perception and pictures ----------------------------------------------------------------
+    def perceive(self, noise: float = 0.0, seed: int | None = None) -> Percepts:
+        """Percept facts of the current instant (integer mm / centi-degrees; see rules/README.md).
+
+        :param noise: standard deviation of position noise (m; orientation noise is noise*2 rad)
+        """
+        return perception.perceive(self, noise, seed)
+
+    def liquid_fraction(self, drink: str, container: str) -> float:
+        """Fraction of a drink's particles inside a container's contain box."""
+        return liquid.fraction_in(self, drink, container)
+
+    def spill_fraction(self, drink: str) -> float:
+        """Fraction of a drink's particles in no container (spilled)."""
+        return liquid.spilled(self, drink)
+
+    def render(self, path_png: str | None = None, camera: render.Camera | None = None, size: tuple[int, int] = (640, 480)) -> Any:
+        """Draw the scene with the software renderer; writes a PNG if ``path_png``; returns the RGB array."""
+        return render.snapshot(self, path_png, camera, size)
+
+    def start_recording(self, every_s: float = 0.1, camera: render.Camera | None = None, size: tuple[int, int] = (320, 240)) -> None:
+        """Record a frame every ``every_s`` simulated seconds from now on."""
+        self.recorder = render.Recorder(every_s, camera, size)
+
+    @property
+    def frames(self) -> list[Any]:
+        """Frames recorded so far (RGB arrays)."""
+        return self.recorder.frames if self.recorder else []
+
+    def save_gif(self, path: str) -> None:
+        """Write the recorded frames as an animated GIF."""
+        render.save_gif(self.frames, path, self.recorder.every_s if self.recorder else 0.1)
+
+    def close(self) -> None:
+        """Disconnect the physics client."""
+        try:
+            self.client.disconnect()
+        except Exception:  # already disconnected
+            pass
+
+    def __enter__(self) -> "World":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
