@@ -1,0 +1,148 @@
+"""Load the ontology: kb/*.ttl (core, geometry) plus one scene, once, into owlready2 and rdflib.
+
+owlready2 cannot parse Turtle, so each file is parsed with rdflib, ``owl:imports`` are dropped
+(every file is loaded here, nothing is fetched from the web), and the merged triples reach
+owlready2 as N-Triples.  The same triples stay available as an rdflib graph for translation and
+SPARQL (``KB.sparql_graph`` is owlready2's own rdflib view, ``World.as_rdflib_graph()``).
+"""
+
+from __future__ import annotations
+
+import io
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import rdflib
+from rdflib.namespace import OWL, RDF
+
+from reasoner.errors import KBError
+
+STAMP = rdflib.Namespace("https://w3id.org/stamp/onto#")
+ONTOLOGY_IRI = "https://w3id.org/stamp/onto"
+SKOS = rdflib.Namespace("http://www.w3.org/2004/02/skos/core#")
+
+# Prefixes the shell and `stamp query` predefine.
+PREFIXES: dict[str, str] = {
+    "stamp": str(STAMP),
+    "owl": str(OWL),
+    "rdf": str(RDF),
+    "rdfs": "http://www.w3.org/2000/01/rdf-schema#",
+    "xsd": "http://www.w3.org/2001/XMLSchema#",
+    "skos": str(SKOS),
+}
+
+
+def scene_names(kb_dir: Path) -> list[str]:
+    """The scenes of a kb folder: the stems of ``scenes/*.ttl``, sorted."""
+    return sorted(p.stem for p in (kb_dir / "scenes").glob("*.ttl"))
+
+
+def kb_files(kb_dir: Path, scene: str | None) -> list[Path]:
+    """The files one load reads: ``stamp.ttl`` first, the other top-level ``*.ttl``, the scene.
+
+    :raises KBError: when the core or the named scene is missing
+    """
+    core = kb_dir / "stamp.ttl"
+    if not core.is_file():
+        raise KBError(f"{core}: the core ontology is missing")
+    files = [core] + sorted(p for p in kb_dir.glob("*.ttl") if p.name != "stamp.ttl")
+    if scene is not None:
+        path = kb_dir / "scenes" / f"{scene}.ttl"
+        if not path.is_file():
+            known = ", ".join(scene_names(kb_dir)) or "none"
+            raise KBError(f"unknown scene {scene!r} (scenes in {kb_dir / 'scenes'}: {known})")
+        files.append(path)
+    return files
+
+
+def parse_files(files: list[Path]) -> rdflib.Graph:
+    """Parse Turtle files into one graph (imports dropped); syntax errors name file and line."""
+    g = rdflib.Graph()
+    for name, ns in PREFIXES.items():
+        g.bind(name, ns)
+    for path in files:
+        part = rdflib.Graph()
+        try:
+            part.parse(str(path), format="turtle")
+        except Exception as exc:  # rdflib raises BadSyntax, ParserError or ValueError
+            raise KBError(f"{path}: {str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__}") from exc
+        for triple in part:
+            if triple[1] != OWL.imports:
+                g.add(triple)
+    return g
+
+
+@dataclass
+class KB:
+    """One loaded ontology (core + geometry + one scene) with its stores and load time."""
+
+    kb_dir: Path
+    scene: str | None
+    files: list[Path]
+    graph: rdflib.Graph  # the merged triples (translation reads these)
+    world: Any  # owlready2.World
+    ontology: Any  # owlready2 Ontology holding every triple
+    load_s: float
+    _sparql: Any = field(default=None, repr=False)
+
+    @property
+    def sparql_graph(self) -> Any:
+        """owlready2's rdflib view of the world (``World.as_rdflib_graph()``), for SPARQL."""
+        if self._sparql is None:
+            self._sparql = self.world.as_rdflib_graph()
+        return self._sparql
+
+    def local(self, term: Any) -> str:
+        """The local name of a stamp IRI (``stamp:obj_mug`` -> ``obj_mug``)."""
+        s = str(term)
+        return s[len(str(STAMP)) :] if s.startswith(str(STAMP)) else s.rsplit("#", 1)[-1].rsplit("/", 1)[-1]
+
+
+def load_kb(kb_dir: Path, scene: str | None) -> KB:
+    """Load core, geometry and one scene into a fresh owlready2 World.
+
+    :param kb_dir: the ontology folder (``reasoner.paths.kb_dir()``)
+    :param scene: a scene name (``kb/scenes/<scene>.ttl``) or None for the T-box only
+    """
+    import owlready2  # heavy: import only when a KB is really loaded
+
+    t0 = time.perf_counter()
+    files = kb_files(kb_dir, scene)
+    graph = parse_files(files)
+    data = graph.serialize(format="nt", encoding="utf-8")
+    world = owlready2.World()
+    try:
+        onto = world.get_ontology(ONTOLOGY_IRI).load(fileobj=io.BytesIO(data), format="ntriples")
+    except Exception as exc:  # owlready2 raises plain exceptions on malformed OWL
+        raise KBError(f"owlready2 cannot load {', '.join(map(str, files))}: {exc}") from exc
+    return KB(kb_dir, scene, files, graph, world, onto, time.perf_counter() - t0)
+
+
+def java_available() -> bool:
+    """Whether a Java runtime is on PATH (owlready2's HermiT needs it)."""
+    return shutil.which("java") is not None
+
+
+def check_consistency(kb: KB) -> tuple[bool, str]:
+    """Run HermiT (owlready2.sync_reasoner) on a loaded KB.
+
+    :returns: (consistent, message); (True, "... skipped ...") when Java is missing
+    """
+    import owlready2
+
+    if not java_available():
+        return True, "HermiT skipped: no Java runtime on PATH (install a JRE to check consistency)"
+    try:
+        with kb.ontology:
+            owlready2.sync_reasoner(kb.world, infer_property_values=False, debug=0)
+    except owlready2.OwlReadyInconsistentOntologyError as exc:
+        return False, f"inconsistent ontology ({', '.join(f.name for f in kb.files)}): {exc}"
+    except Exception as exc:  # a Java failure is reported, not a crash
+        return False, f"HermiT failed: {str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__}"
+    bad = list(kb.world.inconsistent_classes())
+    if bad:
+        return False, "unsatisfiable classes: " + ", ".join(sorted(c.name for c in bad))
+    return True, "HermiT: consistent"
