@@ -1,0 +1,283 @@
+"""The knowledge manager (paper Sec. 2.2.1): command + percepts + situation -> states, goal, constraints.
+
+The system calls :class:`KnowledgeManager`; everything it decides comes from ``kb/`` and
+``rules/``.  An ontology is loaded once per scene and its ASP facts are cached, so an inference
+only parses the command, adds percept/context facts and solves (a few milliseconds).
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import rdflib
+
+from reasoner import atoms
+from reasoner.command import Lexicon
+from reasoner.errors import FactError, GoalError, KBError, RuleError
+from reasoner.facts import Translation, translate
+from reasoner.kb import KB, kb_files, load_kb, parse_files, scene_names
+from reasoner.paths import kb_dir as default_kb_dir
+from reasoner.paths import rules_dir as default_rules_dir
+from reasoner.solver import Session, SolveResult, parse_fact
+
+# The rule files of knowledge reasoning, in load order (the planner's files are the planner's).
+INFERENCE_RULES = ("states.lp", "goals.lp", "social.lp")
+_NAME = re.compile(r"\b([a-z_][A-Za-z0-9_']*)\s*\(")
+
+
+@dataclass(frozen=True)
+class Inference:
+    """One answer of the knowledge manager (atoms in clingo text form, sorted)."""
+
+    command: str
+    scene: str
+    context: tuple[str, ...]
+    requests: tuple[str, ...]
+    states: tuple[str, ...]
+    goal: tuple[str, ...]  # the goal states, e.g. "graspedBy(obj_human,obj_cup)"
+    constraints: tuple[str, ...]  # "constraint(Action,Key,Value)"
+    suitable: tuple[str, ...]  # "suitable(Drink,Cup)"
+    targets: tuple[str, ...]  # "target(Class,Individual)": what each request resolved to
+    percepts: tuple[str, ...]
+    facts: tuple[str, ...]  # the ontology facts the rules read
+    timings: dict[str, float] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, object]:
+        """The keys DESIGN.md gives for ``--json`` (reasoning part)."""
+        return {
+            "command": self.command,
+            "scene": self.scene,
+            "context": list(self.context),
+            "requests": list(self.requests),
+            "goal": list(self.goal),
+            "states": list(self.states),
+            "constraints": list(self.constraints),
+            "suitable": list(self.suitable),
+            "targets": list(self.targets),
+            "timings": dict(self.timings),
+        }
+
+
+@dataclass
+class SceneKnowledge:
+    """A loaded scene: the ontology stores, its translation and the facts the rules read."""
+
+    kb: KB
+    translation: Translation
+    solver_facts: tuple[str, ...]
+    solver_text: str
+
+
+class KnowledgeManager:
+    """Load the ontology once per scene, parse commands, infer states, goals and constraints.
+
+    :param kb_dir: the ontology folder (default: the packaged ``kb/``)
+    :param rules_dir: the rule folder (default: the packaged ``rules/``)
+    """
+
+    def __init__(self, kb_dir: str | Path | None = None, rules_dir: str | Path | None = None) -> None:
+        self.kb_dir = default_kb_dir(kb_dir)
+        self.rules_dir = default_rules_dir(rules_dir)
+        self._scenes: dict[str, SceneKnowledge] = {}
+        self._lexicon: Lexicon | None = None
+        self.last: Inference | None = None
+        self.reload_rules()
+
+    # -- rules ------------------------------------------------------------------------------
+    @property
+    def rule_files(self) -> list[Path]:
+        return [self.rules_dir / name for name in INFERENCE_RULES]
+
+    def reload_rules(self) -> None:
+        """Re-read the rule files (after an edit): check they exist and note the predicates they use."""
+        missing = [p for p in self.rule_files if not p.is_file()]
+        if missing:
+            raise RuleError(
+                f"rule file{'s' if len(missing) > 1 else ''} missing in {self.rules_dir}: " + ", ".join(p.name for p in missing)
+            )
+        self._used = {m for p in self.rule_files for m in _NAME.findall(p.read_text(encoding="utf-8"))}
+        for sk in self._scenes.values():
+            self._select_facts(sk)
+
+    def _select_facts(self, sk: SceneKnowledge) -> None:
+        # Only the facts whose predicate some rule reads go to the solver: a small ground program.
+        used = tuple(f for f in sk.translation.facts if f.split("(", 1)[0] in self._used)
+        sk.solver_facts = used
+        sk.solver_text = "".join(f"{f}.\n" for f in used)
+
+    # -- ontology ---------------------------------------------------------------------------
+    def scenes(self) -> list[str]:
+        """The scene names of the kb folder."""
+        return scene_names(self.kb_dir)
+
+    def scene(self, name: str) -> SceneKnowledge:
+        """The loaded scene (loaded on first use, then cached)."""
+        if name not in self._scenes:
+            kb = load_kb(self.kb_dir, name)
+            sk = SceneKnowledge(kb, translate(kb.graph), (), "")
+            self._select_facts(sk)
+            self._scenes[name] = sk
+        return self._scenes[name]
+
+    def reload_kb(self) -> None:
+        """Forget loaded scenes and words (after an ontology edit)."""
+        self._scenes.clear()
+        self._lexicon = None
+
+    def load_seconds(self, scene: str) -> float:
+        return self.scene(scene).kb.load_s
+
+    @property
+    def lexicon(self) -> Lexicon:
+        """The words of the core ontology (any loaded scene's graph, else the T-box alone)."""
+        if self._lexicon is None:
+            graph: rdflib.Graph
+            if self._scenes:
+                graph = next(iter(self._scenes.values())).kb.graph
+            else:
+                graph = parse_files(kb_files(self.kb_dir, None))
+            self._lexicon = Lexicon.from_graph(graph)
+        return self._lexicon
+
+    def ontology_facts(self, scene: str) -> list[str]:
+        """Every ASP fact the scene's ontology becomes (the solver reads the subset its rules use)."""
+        return list(self.scene(scene).translation.facts)
+
+    def facts_of(self, scene: str, individual: str) -> list[str]:
+        """The ASP facts about one individual (``obj_mug`` -> ``isa(obj_mug,mug)``, ...)."""
+        tr = self.scene(scene).translation
+        if individual not in tr.by_subject:
+            raise KBError(f"no individual {individual!r} in scene {scene!r}; it has: {', '.join(sorted(tr.individuals))}")
+        return list(tr.by_subject[individual])
+
+    # -- commands ---------------------------------------------------------------------------
+    def parse_command(self, text: str) -> list[str]:
+        """``"Give me a coffee"`` -> ``["request(give,coffee)"]`` (CommandError if not understood)."""
+        return self.lexicon.parse(text)
+
+    # -- inference --------------------------------------------------------------------------
+    def _session(self, sk: SceneKnowledge, percepts: Sequence[str], extra: Iterable[str]) -> Session:
+        s = Session(self.rule_files)
+        s.add(sk.solver_text)
+        text = "\n".join(p.strip() if p.strip().endswith(".") else p.strip() + "." for p in percepts if p.strip())
+        try:
+            s.add(text)
+        except RuleError:
+            for p in percepts:  # find the malformed one and say which
+                if p.strip():
+                    try:
+                        parse_fact(p)
+                    except FactError as exc:
+                        raise FactError(f"percept: {exc}") from exc
+            raise
+        s.add_facts(extra)
+        return s
+
+    @staticmethod
+    def check_context(context: Sequence[str]) -> list[str]:
+        """Validate situation facts (each a ground atom) and return them in clingo text form."""
+        out = []
+        for c in context:
+            try:
+                out.append(str(parse_fact(c)))
+            except FactError as exc:
+                raise FactError(f"context fact {c!r}: {exc}") from exc
+        return out
+
+    def solve(self, scene: str, percepts: Sequence[str], facts: Iterable[str], shown: bool = True) -> SolveResult:
+        """Solve the inference rules over the scene's ontology facts, ``percepts`` and ``facts``."""
+        s = self._session(self.scene(scene), percepts, facts)
+        s.ground()
+        return s.solve_or_raise(shown=shown)
+
+    def infer(self, command: str, scene: str, percepts: Iterable[str], context: Sequence[str] = ()) -> Inference:
+        """States, goal and social constraints for a command in a scene.
+
+        :param command: the user's words ("Give me a cup")
+        :param scene: a scene name (``kb/scenes/<scene>.ttl``)
+        :param percepts: percept facts (rules/README.md vocabulary), strings
+        :param context: situation facts a user states (``"respectful(obj_human)"``)
+        :raises CommandError: the words are not understood
+        :raises GoalError: nothing in the scene matches the request (the robot goes to Standby)
+        """
+        t0 = time.perf_counter()
+        requests = self.parse_command(command)
+        ctx = self.check_context(context)
+        t1 = time.perf_counter()
+        sk = self.scene(scene)
+        plist = tuple(p.strip().rstrip(".") for p in percepts if p.strip())
+        s = self._session(sk, plist, [*requests, *ctx])
+        t2 = time.perf_counter()
+        s.ground()
+        res = s.solve_or_raise()
+        t3 = time.perf_counter()
+        parts = atoms.classify(res.symbols)
+        timings = {
+            "parse_s": t1 - t0,
+            "load_s": t2 - t1,
+            "ground_s": s.timings["ground_s"],
+            "solve_s": s.timings["solve_s"],
+            "knowledge_reasoning": t3 - t0,
+        }
+        inf = Inference(
+            command, scene, tuple(ctx), tuple(requests), tuple(parts["states"]), tuple(parts["goal"]),
+            tuple(parts["constraints"]), tuple(parts["suitable"]), tuple(parts["targets"]), plist,
+            sk.solver_facts, timings,
+        )
+        self.last = inf
+        if not inf.goal:
+            raise GoalError(self._why_no_goal(inf, parts["unmet"]))
+        return inf
+
+    def _why_no_goal(self, inf: Inference, unmet: list[str]) -> str:
+        tr = self.scene(inf.scene).translation
+        things = sorted(
+            i for i in tr.individuals if f"isa({i},object)" in tr.by_subject.get(i, ()) or f"isa({i},drink)" in tr.by_subject.get(i, ())
+        )
+        reasons = []
+        for u in unmet:
+            _, (cls, why) = atoms.split_atom(u)
+            word = " ".join(tr.labels.get(tr.classes.get(cls, ""), ())[:1]) or cls
+            if why == "nothing_in_scene":
+                reasons.append(f"nothing in scene {inf.scene!r} is a {word}")
+            elif why == "not_a_thing":
+                reasons.append(f"a {word} is not something the robot can bring")
+            elif why == "no_person":
+                reasons.append(f"no person in scene {inf.scene!r} to give the {word} to")
+            else:
+                reasons.append(f"{word}: {why}")
+        reason = "; ".join(reasons) or "the rules infer no goal"
+        return f"no goal for {inf.command!r}: {reason} (the scene has: {', '.join(things)}); back to Standby"
+
+    def constraints_for_plan(self, inference: Inference, compound_plan: Sequence[str]) -> list[atoms.BoundConstraint]:
+        """Bind the inferred constraints to the steps of a compound plan (paper: GetConstraints).
+
+        :param compound_plan: action atoms in order (``"hold_object(right_hand,obj_cup)"`` or
+            ``"occurs(hold_object(right_hand,obj_cup),1)"``)
+        :returns: one :class:`BoundConstraint` per step and constraint that applies to it
+        """
+        facts = [*inference.requests, *inference.context, *atoms.plan_facts(compound_plan)]
+        res = self.solve(inference.scene, inference.percepts, facts)
+        return atoms.bound_constraints(a for a in res.atoms() if a.startswith(atoms.BOUND + "("))
+
+    def model(self, inference: Inference | None = None) -> list[str]:
+        """Every atom of an inference's model (inputs and derived), for queries and `why`."""
+        inf = inference or self.last
+        if inf is None:
+            raise RuleError("nothing inferred yet: run a command first")
+        res = self.solve(inf.scene, inf.percepts, [*inf.requests, *inf.context], shown=False)
+        return res.atoms()
+
+
+def read_facts(path: str | Path) -> list[str]:
+    """The ground facts of a ``.lp`` file (e.g. hand-written percepts), in clingo text form.
+
+    :raises RuleError: when the file does not parse (``file:line:col: message``)
+    """
+    s = Session([Path(path)])
+    s.ground()
+    return s.solve_or_raise(shown=False).atoms()
