@@ -1,0 +1,165 @@
+"""Access to the action library (``rules/actions.lp``): what it declares, read through clingo.
+
+Nothing about actions is written in Python: the schemas (kind, typed parameters, behavior
+module, plannable or not) and the ground instances with their preconditions and effects are
+atoms of the rule file, which this module grounds and copies into frozen dataclasses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import clingo
+
+from reasoner.errors import RuleError
+from reasoner.paths import rules_dir as default_rules_dir
+from reasoner.solver import Session
+
+ACTIONS_FILE = "actions.lp"
+PLANNING_FILE = "planning.lp"
+DECOMPOSE_FILE = "decompose.lp"
+
+
+def split_atom(text: str) -> tuple[str, tuple[str, ...]]:
+    """``"f(a,g(b))"`` -> ``("f", ("a", "g(b)"))``; arguments keep clingo's text form."""
+    try:
+        sym = clingo.parse_term(text.strip().rstrip("."))
+    except (RuntimeError, ValueError) as exc:
+        raise RuleError(f"not an atom: {text!r}") from exc
+    if sym.type is not clingo.SymbolType.Function:
+        raise RuleError(f"not an atom: {text!r}")
+    return sym.name, tuple(str(a) for a in sym.arguments)
+
+
+def rule_file(name: str, rules: str | Path | None = None) -> Path:
+    """The path of one rule file of ``rules`` (default: the project's rules/)."""
+    return default_rules_dir(rules) / name
+
+
+@dataclass(frozen=True)
+class Schema:
+    """One action of the library as declared: name, kind, parameter types, behavior module."""
+
+    name: str
+    kind: str  # "compound" or "primitive"
+    params: tuple[str, ...]  # parameter types, in order
+    behavior: str = ""  # behavior module of a primitive ("" for compound actions)
+    plannable: bool = False  # may the task planner choose it
+
+
+@dataclass(frozen=True)
+class GroundAction:
+    """A ground action instance with its preconditions and effects (atoms in text form)."""
+
+    atom: str
+    name: str
+    pre: tuple[str, ...] = ()
+    npre: tuple[str, ...] = ()
+    add: tuple[str, ...] = ()
+    delete: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Library:
+    """The library grounded over one problem: reachable instances, derived rules, initial state."""
+
+    schemas: dict[str, Schema]
+    actions: dict[str, GroundAction]  # reachable plannable instances, by atom text
+    relevant: frozenset[str]  # the instances the planner considers (goal-relevant)
+    derived: tuple[tuple[str, tuple[str, ...]], ...]  # (head, body fluents)
+    initially: tuple[str, ...]
+    goal: tuple[str, ...]
+    tracked: frozenset[str] = field(default_factory=frozenset)
+
+
+def _args(sym: clingo.Symbol) -> list[str]:
+    return [str(a) for a in sym.arguments]
+
+
+def _string(sym: clingo.Symbol) -> str:
+    return sym.string if sym.type is clingo.SymbolType.String else str(sym)
+
+
+def read_schemas(symbols: Iterable[clingo.Symbol]) -> dict[str, Schema]:
+    """Collect ``schema/2``, ``param/3``, ``behavior/2``, ``plannable/1`` into :class:`Schema` s."""
+    kinds: dict[str, str] = {}
+    params: dict[str, dict[int, str]] = {}
+    behaviors: dict[str, str] = {}
+    plannable: set[str] = set()
+    for s in symbols:
+        if s.match("schema", 2):
+            kinds[str(s.arguments[0])] = str(s.arguments[1])
+        elif s.match("param", 3):
+            params.setdefault(str(s.arguments[0]), {})[s.arguments[1].number] = str(s.arguments[2])
+        elif s.match("behavior", 2):
+            behaviors[str(s.arguments[0])] = _string(s.arguments[1])
+        elif s.match("plannable", 1):
+            plannable.add(str(s.arguments[0]))
+    return {
+        n: Schema(n, k, tuple(t for _, t in sorted(params.get(n, {}).items())), behaviors.get(n, ""), n in plannable)
+        for n, k in sorted(kinds.items())
+    }
+
+
+def load_schemas(rules: str | Path | None = None) -> dict[str, Schema]:
+    """The declared actions of ``actions.lp`` (no problem needed)."""
+    s = Session([rule_file(ACTIONS_FILE, rules)], args=["--warn=none"])
+    s.ground()
+    return read_schemas(s.solve_or_raise(shown=False).symbols)
+
+
+def ground_library(
+    init: Sequence[str], goal: Sequence[str], facts: Sequence[str] = (), rules: str | Path | None = None
+) -> Library:
+    """Ground the library with the planning encoding's base part over one problem.
+
+    :param init: state atoms (``graspedBy(left_hand,obj_juice)``)
+    :param goal: goal state atoms
+    :param facts: static facts (``isa/2``, ``suitable/2``, context)
+    :param rules: the rule folder (default: the project's rules/)
+    """
+    s = Session([rule_file(ACTIONS_FILE, rules), rule_file(PLANNING_FILE, rules)], args=["--warn=none"])
+    s.add_facts([*(f"init({a})" for a in init), *(f"goal({g})" for g in goal), *facts])
+    s.ground()
+    syms = s.solve_or_raise(shown=False).symbols
+    pre: dict[str, list[str]] = {}
+    npre: dict[str, list[str]] = {}
+    add: dict[str, list[str]] = {}
+    dele: dict[str, list[str]] = {}
+    names: dict[str, str] = {}
+    reach: set[str] = set()
+    use: set[str] = set()
+    derived: list[tuple[str, tuple[str, ...]]] = []
+    initially: list[str] = []
+    tracked: set[str] = set()
+    table = {"pre": pre, "npre": npre, "add": add, "del": dele}
+    for sym in syms:
+        if sym.name in table and len(sym.arguments) == 2:
+            a, f = _args(sym)
+            table[sym.name].setdefault(a, []).append(f)
+        elif sym.match("action", 2):
+            names[str(sym.arguments[0])] = str(sym.arguments[1])
+        elif sym.match("reach", 1):
+            reach.add(str(sym.arguments[0]))
+        elif sym.match("use", 1):
+            use.add(str(sym.arguments[0]))
+        elif sym.name == "derived" and len(sym.arguments) in (2, 3):
+            a = _args(sym)
+            derived.append((a[0], tuple(a[1:])))
+        elif sym.match("initially", 1):
+            initially.append(str(sym.arguments[0]))
+        elif sym.match("track", 1):
+            tracked.add(str(sym.arguments[0]))
+    actions = {
+        a: GroundAction(
+            a, names[a], tuple(sorted(pre.get(a, []))), tuple(sorted(npre.get(a, []))),
+            tuple(sorted(add.get(a, []))), tuple(sorted(dele.get(a, []))),
+        )
+        for a in sorted(reach)
+    }
+    return Library(
+        read_schemas(syms), actions, frozenset(use), tuple(sorted(derived)), tuple(sorted(initially)),
+        tuple(goal), frozenset(tracked),
+    )

@@ -1,0 +1,88 @@
+"""DecodePlan: planned actions -> primitive actions with behaviors and inherited constraints.
+
+The tree of each planned action, the skipping of primitives whose effects already hold and the
+inheritance of social constraints are rules (``rules/decompose.lp`` over ``rules/actions.lp``);
+this module hands them the plan and copies the answer into :class:`PrimitiveStep` s.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import clingo
+
+from planner.actions import ACTIONS_FILE, DECOMPOSE_FILE, read_schemas, rule_file, split_atom
+from planner.types import PrimitiveStep, TaskPlan
+from reasoner.solver import Session
+
+_DEPTH_UNIT = (1000000, 10000, 100, 1)  # the position of a node at depth d is a multiple of unit d
+
+
+def decompose(
+    plan: TaskPlan, bound_constraints: Iterable[str] = (), rules: str | Path | None = None
+) -> list[PrimitiveStep]:
+    """Decompose ``plan`` into its primitive sequence.
+
+    :param plan: the task plan (its ``init`` and ``facts`` are the states it was planned from)
+    :param bound_constraints: ``constraint(Kind,Key,Value)`` atoms (every action of that kind) and/or
+        ``bound(StepIndex,Key,Value)`` atoms (one planned step, 1-based)
+    :param rules: the rule folder (default: the project's rules/)
+    """
+    if not plan.steps:
+        return []
+    s = Session([rule_file(ACTIONS_FILE, rules), rule_file(DECOMPOSE_FILE, rules)], args=["--warn=none"])
+    s.add_facts(
+        [
+            *(f"init({a})" for a in plan.init),
+            *plan.facts,
+            *(f"step({st.index},{st.action})" for st in plan.steps),
+            *bound_constraints,
+        ]
+    )
+    s.ground()
+    syms = s.solve_or_raise(shown=False).symbols
+    schemas = read_schemas(syms)
+    prims: dict[tuple[int, int], tuple[str, str]] = {}
+    cons: dict[tuple[int, int], list[tuple[str, str]]] = {}
+    nodes: dict[int, list[tuple[int, int, str]]] = {}
+    for sym in syms:
+        if sym.match("prim", 4):
+            t, k = sym.arguments[0].number, sym.arguments[1].number
+            prims[(t, k)] = (str(sym.arguments[2]), str(sym.arguments[3]))
+        elif sym.match("pcon", 4):
+            t, k = sym.arguments[0].number, sym.arguments[1].number
+            cons.setdefault((t, k), []).append((str(sym.arguments[2]), str(sym.arguments[3])))
+        elif sym.match("node", 4):
+            nodes.setdefault(sym.arguments[3].number, []).append(
+                (sym.arguments[0].number, sym.arguments[1].number, str(sym.arguments[2]))
+            )
+    out: list[PrimitiveStep] = []
+    roots = {st.index: str(st.action) for st in plan.steps}
+    for (t, k), (atom, name) in sorted(prims.items()):
+        _, args = split_atom(atom)
+        out.append(
+            PrimitiveStep(
+                name=name,
+                args=args,
+                behavior=schemas[name].behavior if name in schemas else "",
+                constraints=tuple(sorted(set(cons.get((t, k), [])))),
+                step=t,
+                compound=roots[t],
+                path=_path(nodes.get(t, []), atom),
+            )
+        )
+    return out
+
+
+def _path(nodes: Sequence[tuple[int, int, str]], leaf: str) -> tuple[str, ...]:
+    """The chain of actions from the planned one down to ``leaf`` (positions are digit prefixes)."""
+    leaves = [(p, d) for p, d, a in nodes if a == leaf]
+    if not leaves:
+        return ()
+    pos, depth = leaves[0]
+    chain = []
+    for p, d, a in sorted(nodes, key=lambda n: n[1]):
+        if d <= depth and pos - pos % _DEPTH_UNIT[d] == p:
+            chain.append(a)
+    return tuple(chain)

@@ -1,0 +1,148 @@
+"""The task planner: multi-shot incremental ASP planning over ``rules/planning.lp``.
+
+The base part (library instances, relevance, initial state) is grounded once; each horizon adds
+``step(t)`` and ``check(t)`` and asks for the goal through ``#external query(t)``, as clingo's
+``examples/clingo/multishot/inc.py``.  The first horizon with a model gives a shortest plan.
+Horizons below the relaxed lower bound (``relaxed_ok(t)`` not derived) are not searched.
+Single-threaded search, so the same input gives the same plan.
+
+Limits are explicit (:class:`Limits`); hitting one is ``UNSOLVABLE_INCOMPLETELY``, while a goal
+that relaxed reachability cannot reach is ``UNSOLVABLE_PROVEN``.
+"""
+
+from __future__ import annotations
+
+import resource
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import clingo
+
+from planner.actions import ACTIONS_FILE, PLANNING_FILE, rule_file
+from planner.types import Action, PlanResult, PlanStatus, Step, TaskPlan
+from reasoner.solver import Session
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Bounds of one planning call (defaults fit the household domain with room to spare)."""
+
+    max_horizon: int = 40  # steps
+    time_s: float = 30.0  # wall seconds for grounding + solving
+    memory_mb: int = 4096  # peak resident memory of the process
+
+
+def _fact(ctl: clingo.Control, sym: clingo.Symbol) -> bool:
+    atom = ctl.symbolic_atoms[sym]
+    return atom is not None and atom.is_fact
+
+
+def _count(ctl: clingo.Control, name: str, arity: int) -> int:
+    return sum(1 for _ in ctl.symbolic_atoms.by_signature(name, arity))
+
+
+def _rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
+
+
+class TaskPlanner:
+    """Plans shortest sequences of plannable actions from states to goal atoms.
+
+    :param rules: the rule folder (default: the project's rules/)
+    :param limits: horizon, time and memory bounds
+    """
+
+    def __init__(self, rules: str | Path | None = None, limits: Limits = Limits()) -> None:
+        self.rules = rules
+        self.limits = limits
+
+    def plan(self, init: Sequence[str], goal: Sequence[str], facts: Sequence[str] = ()) -> PlanResult:
+        """Plan from ``init`` (state atoms) to ``goal`` (state atoms), with static ``facts``.
+
+        :param init: the current states, e.g. ``["emptyHand(right_hand)", "on(obj_mug,obj_table)"]``
+        :param goal: goal atoms, e.g. ``["graspedBy(obj_human,obj_cup)"]``
+        :param facts: ontology and social facts the rules read (``isa/2``, ``suitable/2``, ...)
+        """
+        lim = self.limits
+        t_start = time.perf_counter()
+        stats: dict[str, float] = {"ground_s": 0.0, "solve_s": 0.0, "horizon": 0, "solve_calls": 0}
+        session = Session(
+            [rule_file(ACTIONS_FILE, self.rules), rule_file(PLANNING_FILE, self.rules)],
+            args=["--warn=none", "--heuristic=Domain", "-t", "1"],
+        )
+        session.add_facts([*(f"init({a})" for a in init), *(f"goal({g})" for g in goal), *facts])
+        stats["ground_s"] += session.ground()
+        ctl = session.control
+        stats["relevant_actions"] = _count(ctl, "use", 1)
+        stats["reachable_actions"] = _count(ctl, "reach", 1)
+        base = TaskPlan((), tuple(init), tuple(goal), tuple(facts))
+        unreachable = sorted(str(a.symbol.arguments[0]) for a in ctl.symbolic_atoms.by_signature("goal_unreachable", 1) if a.is_fact)
+        if unreachable:
+            return PlanResult(
+                PlanStatus.UNSOLVABLE_PROVEN, None,
+                tuple(f"no action sequence can make {g} true" for g in unreachable), self._done(stats, t_start),
+            )
+        if all(_fact(ctl, clingo.Function("true", [clingo.parse_term(g), clingo.Number(0)])) for g in goal):
+            return PlanResult(PlanStatus.SOLVED, base, ("the goal holds already",), self._done(stats, t_start))
+        prev_levels = -1
+        for t in range(1, lim.max_horizon + 1):
+            stats["horizon"] = t
+            n = clingo.Number(t)
+            stats["ground_s"] += session.ground([("step", [n]), ("check", [n])])
+            if t > 1:
+                ctl.release_external(clingo.Function("query", [clingo.Number(t - 1)]))
+            if _rss_mb() > lim.memory_mb:
+                return self._limit(stats, t_start, f"memory limit of {lim.memory_mb} MB reached at horizon {t}")
+            if not _fact(ctl, clingo.Function("relaxed_ok", [n])):
+                levels = sum(1 for a in ctl.symbolic_atoms.by_signature("rlev", 2) if a.symbol.arguments[1] == n)
+                if levels == prev_levels:  # relaxed levels reached their fixpoint without the goal
+                    return PlanResult(
+                        PlanStatus.UNSOLVABLE_PROVEN, None,
+                        ("the goal is unreachable even ignoring delete effects",), self._done(stats, t_start),
+                    )
+                prev_levels = levels
+                continue
+            ctl.assign_external(clingo.Function("query", [n]), True)
+            remaining = lim.time_s - (time.perf_counter() - t_start)
+            if remaining <= 0:
+                return self._limit(stats, t_start, f"time limit of {lim.time_s} s reached at horizon {t}")
+            found: list[clingo.Symbol] = []
+
+            def on_model(m: clingo.Model) -> None:
+                found[:] = m.symbols(shown=True)
+
+            t0 = time.perf_counter()
+            with ctl.solve(on_model=on_model, async_=True) as handle:
+                if not handle.wait(remaining):
+                    handle.cancel()
+                    stats["solve_s"] += time.perf_counter() - t0
+                    return self._limit(stats, t_start, f"time limit of {lim.time_s} s reached at horizon {t}")
+                res = handle.get()
+            stats["solve_s"] += time.perf_counter() - t0
+            stats["solve_calls"] += 1
+            if res.satisfiable:
+                steps = sorted(
+                    (s.arguments[1].number, str(s.arguments[0])) for s in found if s.match("occurs", 2)
+                )
+                plan = TaskPlan(
+                    tuple(Step(i, Action.parse(a)) for i, a in steps), tuple(init), tuple(goal), tuple(facts)
+                )
+                return PlanResult(PlanStatus.SOLVED, plan, (), self._done(stats, t_start))
+        return self._limit(stats, t_start, f"no plan within the horizon limit of {lim.max_horizon} steps")
+
+    def _done(self, stats: dict[str, float], t_start: float) -> dict[str, float]:
+        stats["total_s"] = time.perf_counter() - t_start
+        return stats
+
+    def _limit(self, stats: dict[str, float], t_start: float, why: str) -> PlanResult:
+        return PlanResult(PlanStatus.UNSOLVABLE_INCOMPLETELY, None, (why,), self._done(stats, t_start))
+
+
+def plan(
+    init: Sequence[str], goal: Sequence[str], facts: Sequence[str] = (),
+    rules: str | Path | None = None, limits: Limits = Limits(),
+) -> PlanResult:
+    """One-call form of :meth:`TaskPlanner.plan`."""
+    return TaskPlanner(rules, limits).plan(init, goal, facts)

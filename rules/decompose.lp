@@ -1,0 +1,48 @@
+% decompose.lp -- DecodePlan: planned actions -> primitive actions, with inherited constraints.
+%
+% Inputs : actions.lp, step/2 (Index, planned action instance), init/1 (the states planned from),
+%          constraint/3 (Kind, Key, Value: a social constraint on every action of that kind),
+%          bound/3 (Index, Key, Value: a constraint bound to one planned step).
+% Outputs: prim/4 (Index, Order, primitive instance, its name), skipped/3 (Index, Order, instance),
+%          pcon/4 (Index, Order, Key, Value), node/4 (Position, Depth, instance, Index).
+%
+% A primitive whose effects already hold when its turn comes is skipped (the robot already at
+% the table needs no approach_base): the state is followed through the primitives of each step,
+% starting from the planned state before that step.
+
+#defined step/2.  #defined constraint/3.  #defined bound/3.  #defined maybe/1.
+
+expand(A) :- step(_, A).
+maybe(F) :- initially(F).
+
+% ---- the tree of each planned step; a position is T*100^3 + I1*100^2 + I2*100 + I3
+node(T * 1000000, 0, A, T) :- step(T, A).
+node(P + I * (100 ** (2 - D)), D + 1, B, T) :- node(P, D, A, T), decompose(A, I, B), D < 3.
+child(P, C) :- node(P, D, A, T), node(C, D + 1, B, T), decompose(A, I, B), C = P + I * (100 ** (2 - D)).
+leaf(P, B, T) :- node(P, _, B, T), action(B, N), schema(N, primitive).
+order(P, K) :- leaf(P, _, T), K = #count { Q : leaf(Q, _, T), Q < P }.
+
+% ---- the planned state before each step (compound effects)
+cs(F, 0) :- initially(F).
+cs(F, T) :- step(T, A), add(A, F).
+cs(F, T) :- cs(F, T - 1), step(T, A), not del(A, F).
+
+% ---- the state through the primitives of step T
+ps(F, T, 0) :- cs(F, T - 1), step(T, _).
+at_k(T, K, B) :- leaf(P, B, T), order(P, K).
+effectful(B) :- add(B, _).
+effectful(B) :- del(B, _).
+skipped(T, K, B) :- at_k(T, K, B), effectful(B), ps(F, T, K) : add(B, F); not ps(F, T, K) : del(B, F).
+ps(F, T, K + 1) :- at_k(T, K, B), not skipped(T, K, B), add(B, F).
+ps(F, T, K + 1) :- at_k(T, K, B), ps(F, T, K), skipped(T, K, B).
+ps(F, T, K + 1) :- at_k(T, K, B), ps(F, T, K), not skipped(T, K, B), not del(B, F).
+prim(T, K, B, N) :- at_k(T, K, B), not skipped(T, K, B), action(B, N).
+
+% ---- constraints: by kind anywhere in the tree, by binding on the planned step, then inherited
+has(P, Key, V) :- node(P, _, A, _), action(A, N), constraint(N, Key, V).
+has(P, Key, V) :- node(P, 0, _, T), bound(T, Key, V).
+has(C, Key, V) :- has(P, Key, V), child(P, C), node(C, _, B, _), action(B, N), schema(N, compound).
+has(C, Key, V) :- has(P, Key, V), child(P, C), node(C, _, B, _), action(B, N), schema(N, primitive), inherits(Key, N).
+pcon(T, K, Key, V) :- leaf(P, B, T), order(P, K), has(P, Key, V), not skipped(T, K, B).
+
+#show prim/4.  #show skipped/3.  #show pcon/4.  #show node/4.

@@ -1,0 +1,83 @@
+% planning.lp -- incremental (multi-shot) planning over the action library of actions.lp.
+%
+% Inputs : actions.lp (action/2, pre/2, npre/2, add/2, del/2, derived/2,3, plannable/1, uses/2,
+%          preferred/1, initially/1), goal/1 (the knowledge manager's goal atoms).
+% Outputs: occurs/2 (action instance, step), goal_unreachable/1, relaxed_ok/1 (lower bound).
+% Parts  : base (once), step(t) and check(t) for t = 1, 2, ...; #external query(t) asks for the
+%          goal at t (planner/task.py assigns it and releases it at the next horizon).
+%
+% Why it stays small: (1) relaxed reachability instantiates only actions whose preconditions may
+% hold; (2) backward relevance from the goal keeps only actions that add a needed fluent or delete
+% a fluent a needed action must not see; (3) only those fluents are tracked over time; (4) relaxed
+% levels (deletes ignored, negative preconditions needing a delete) give a horizon lower bound,
+% so horizons that cannot reach the goal are not searched.
+
+#defined goal/1.  #defined npre/2.  #defined del/2.  #defined derived/2.  #defined derived/3.
+
+#program base.
+% ---- relaxed reachability (it also instantiates the library through maybe/1)
+maybe(F) :- initially(F).
+% (a chain over numbered preconditions, so that the grounder decides it: no search needed)
+pre_no(A, I, F) :- pre(A, F), I = #count { G : pre(A, G), G <= F }.
+pre_n(A, N) :- action(A, _), N = #count { F : pre(A, F) }.
+met(A, 0) :- action(A, N), plannable(N).
+met(A, I) :- met(A, I - 1), pre_no(A, I, F), maybe(F).
+reach(A) :- met(A, N), pre_n(A, N).
+maybe(F) :- reach(A), add(A, F).
+maybe(F) :- derived(F, G), maybe(G).
+maybe(F) :- derived(F, G1, G2), maybe(G1), maybe(G2).
+
+% ---- backward relevance from the goal
+rel(F) :- goal(F).
+rel(G) :- rel(F), derived(F, G).
+rel(G1; G2) :- rel(F), derived(F, G1, G2).
+use(A) :- reach(A), add(A, F), rel(F).
+negrel(F) :- use(A), npre(A, F), maybe(F).
+use(A) :- reach(A), del(A, F), negrel(F).
+rel(F) :- use(A), pre(A, F).
+track(F) :- rel(F).
+track(F) :- negrel(F).
+
+% ---- relaxed levels for the horizon lower bound (level 0 = the initial state)
+rlev(F, 0) :- initially(F), track(F).
+rlev(neg(F), 0) :- negrel(F), not initially(F).
+rlev(F, 0) :- derived(F, G), rlev(G, 0).
+rlev(F, 0) :- derived(F, G1, G2), rlev(G1, 0), rlev(G2, 0).
+goal_unreachable(F) :- goal(F), not maybe(F).
+
+% ---- the initial state (tracked fluents only)
+holds(F, 0) :- initially(F), track(F).
+true(F, 0) :- holds(F, 0).
+true(F, 0) :- derived(F, G), true(G, 0), rel(F).
+true(F, 0) :- derived(F, G1, G2), true(G1, 0), true(G2, 0), rel(F).
+
+#program step(t).
+% prefer the preferred hand when both would do (deterministic, single-threaded search)
+#heuristic occurs(A, t) : use(A), uses(A, H), preferred(H). [1, true]
+% relaxed levels (monotone: no choice, the grounder decides them)
+rok(A, t) :- use(A), rlev(F, t-1) : pre(A, F); rlev(neg(F), t-1) : npre(A, F).
+rlev(F, t) :- rlev(F, t-1).
+rlev(F, t) :- rok(A, t), add(A, F), track(F).
+rlev(neg(F), t) :- rok(A, t), del(A, F), negrel(F).
+rlev(F, t) :- derived(F, G), rlev(G, t).
+rlev(F, t) :- derived(F, G1, G2), rlev(G1, t), rlev(G2, t).
+relaxed_ok(t) :- rlev(F, t) : goal(F).
+
+% one action per step, only relevant ones
+1 { occurs(A, t) : use(A) } 1.
+:- occurs(A, t), pre(A, F), not true(F, t-1).
+:- occurs(A, t), npre(A, F), true(F, t-1).
+holds(F, t) :- occurs(A, t), add(A, F), track(F).
+holds(F, t) :- holds(F, t-1), not gone(F, t).
+gone(F, t) :- occurs(A, t), del(A, F), not add(A, F), track(F).
+true(F, t) :- holds(F, t).
+true(F, t) :- derived(F, G), true(G, t), rel(F).
+true(F, t) :- derived(F, G1, G2), true(G1, t), true(G2, t), rel(F).
+% never do what changes nothing (a step whose adds all hold already and whose deletes are absent)
+:- occurs(A, t), true(F, t-1) : add(A, F), track(F); not true(F, t-1) : del(A, F), track(F).
+
+#program check(t).
+#external query(t).
+:- query(t), goal(F), not true(F, t).
+
+#show occurs/2.
