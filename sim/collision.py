@@ -96,6 +96,10 @@ def self_collision_pairs(client: Any, robot: int, moving: frozenset[int]) -> tup
     return tuple(pairs)
 
 
+def _overlaps(a: Any, b: Any, m: float) -> bool:
+    return all(a[0][i] - m <= b[1][i] and b[0][i] - m <= a[1][i] for i in range(3))
+
+
 class ValidityFn:
     """Callable validity check over a fixed list of robot joints; counts its calls."""
 
@@ -125,44 +129,64 @@ class ValidityFn:
         )
         self.moving_col = tuple(sorted(self.moving_links & self.robot_links))
         self.self_pairs = self_collision_pairs(client, robot, self.moving_links)
+        self._bind()
+
+    def _bind(self) -> None:
+        """Raw pybullet functions bound to this client: BulletClient's per-call lookup costs ~2 us each."""
+        import functools
+
+        import pybullet as p
+
+        cid = getattr(self.client, "_client", 0)
+        self._reset = functools.partial(p.resetJointState, physicsClientId=cid)
+        self._aabb = functools.partial(p.getAABB, physicsClientId=cid)
+        self._overlap = functools.partial(p.getOverlappingObjects, physicsClientId=cid)
+        self._closest = functools.partial(p.getClosestPoints, physicsClientId=cid)
+        self._link_state = functools.partial(p.getLinkState, physicsClientId=cid)
+        self._multiply = functools.partial(p.multiplyTransforms, physicsClientId=cid)
+        self._reset_base = functools.partial(p.resetBasePositionAndOrientation, physicsClientId=cid)
+        self._held_links = {h.body: tuple(range(-1, self.client.getNumJoints(h.body))) for h in self.held}
 
     def set(self, q: Sequence[float]) -> None:
         """Put the robot (and what it holds) at ``q`` without stepping physics."""
         for j, v in zip(self.joints, q):
-            self.client.resetJointState(self.robot, j, float(v))
+            self._reset(self.robot, j, float(v))
         for h in self.held:
-            ls = self.client.getLinkState(self.robot, h.link, computeForwardKinematics=True)
-            pos, orn = self.client.multiplyTransforms(ls[4], ls[5], h.rel_pos, h.rel_orn)
-            self.client.resetBasePositionAndOrientation(h.body, pos, orn)
+            ls = self._link_state(self.robot, h.link, computeForwardKinematics=True)
+            pos, orn = self._multiply(ls[4], ls[5], h.rel_pos, h.rel_orn)
+            self._reset_base(h.body, pos, orn)
 
-    def _world_contact(self, body: int, link: int, skip: frozenset[int] = frozenset()) -> bool:
-        c = self.client
-        aabb = c.getAABB(body, link)
-        lo = [v - self.margin for v in aabb[0]]
-        hi = [v + self.margin for v in aabb[1]]
-        for other, olink in c.getOverlappingObjects(lo, hi) or ():
+    def _world_contact(self, body: int, link: int, aabb: Any, skip: frozenset[int] = frozenset()) -> bool:
+        m = self.margin
+        lo = (aabb[0][0] - m, aabb[0][1] - m, aabb[0][2] - m)
+        hi = (aabb[1][0] + m, aabb[1][1] + m, aabb[1][2] + m)
+        for other, olink in self._overlap(lo, hi) or ():
             if other not in self.obstacles or other in skip:
                 continue
-            if c.getClosestPoints(body, other, self.margin, link, olink):
+            if self._closest(body, other, m, link, olink):
                 return True
         return False
 
     def in_collision(self) -> bool:
-        """Whether the current configuration touches an obstacle or itself."""
-        c = self.client
+        """Whether the current configuration touches an obstacle or itself.
+
+        Broadphase first: link AABBs against the world (``getOverlappingObjects``) and against each
+        other; exact distance queries only where boxes overlap.
+        """
+        boxes = {link: self._aabb(self.robot, link) for link in self.robot_links}
         for link in self.moving_col:
-            if self._world_contact(self.robot, link):
+            if self._world_contact(self.robot, link, boxes[link]):
                 return True
         for h in self.held:
-            for hl in range(-1, c.getNumJoints(h.body)):
-                if self._world_contact(h.body, hl, self._held_ids):
+            for hl in self._held_links[h.body]:
+                hb = self._aabb(h.body, hl)
+                if self._world_contact(h.body, hl, hb, self._held_ids):
                     return True
-            for link in self.robot_links - h.touching_links:
-                for hl in range(-1, c.getNumJoints(h.body)):
-                    if c.getClosestPoints(h.body, self.robot, self.margin, hl, link):
+                for link in self.robot_links - h.touching_links:
+                    if _overlaps(hb, boxes[link], self.margin) and self._closest(h.body, self.robot, self.margin, hl, link):
                         return True
         for a, b in self.self_pairs:
-            if c.getClosestPoints(self.robot, self.robot, 0.0, a, b):
+            if _overlaps(boxes[a], boxes[b], 0.0) and self._closest(self.robot, self.robot, 0.0, a, b):
                 return True
         return False
 
@@ -198,6 +222,7 @@ def make_body_validity_fn(
     obstacles: Sequence[int],
     held: Sequence[tuple[int, str]] = (),
     margin: float = 0.0,
+    also_touching: Sequence[str] = (),
 ) -> ValidityFn:
     """Validity function for any robot body: ``held`` lists (body id, link name carrying it).
 
@@ -209,11 +234,15 @@ def make_body_validity_fn(
     if missing:
         raise KeyError(f"robot has no joints {missing}")
     links = _link_names(client, robot)
+    parents = _parents(client, robot)
+    extra: frozenset[int] = frozenset()
+    for name in also_touching:  # e.g. the other hand supporting a two-handed carry
+        extra |= subtree(client, robot, parents.get(links[name], links[name]))
     hb = []
     for body, link_name in held:
         link = links[link_name]
-        flange = _parents(client, robot).get(link, link)
-        hb.append(held_body(client, robot, link, body, subtree(client, robot, flange)))
+        flange = parents.get(link, link)
+        hb.append(held_body(client, robot, link, body, subtree(client, robot, flange) | extra))
     return ValidityFn(client, robot, [jidx[n] for n in joint_names], obstacles, hb, margin)
 
 
@@ -223,25 +252,32 @@ def make_validity_fn(
     held: str | Sequence[str] | None = None,
     ignore: Sequence[str] = (),
     margin: float = 0.0,
+    hands: dict[str, str] | None = None,
+    touching_hands: Sequence[str] = (),
 ) -> ValidityFn:
-    """Validity function over ``joint_names`` of ``world``'s robot.
+    """Validity function over ``joint_names`` of ``world``'s robot (a ``sim.world.World``).
 
-    :param world: a ``sim.world.World``.
     :param joint_names: the joints the planner moves (names from ``sim.types``).
     :param held: the object name(s) the robot's hands hold now; each moves rigidly with the hand
-        that holds it (``world.holder(name)`` names the hand).
+        that holds it (``world.held_by``), and may touch that hand's palm and fingers.
     :param ignore: objects contact with which is allowed (the target during the final approach).
     :param margin: extra clearance (m) required from obstacles.
+    :param touching_hands: hands whose palm and fingers may touch the held objects (two-handed carry).
+    :param hands: object -> hand for objects planned as held before the grasp is made (their pose
+        relative to the tool is taken as it is now).
     """
     from sim.types import TOOL_LINKS
 
     held_names = [held] if isinstance(held, str) else list(held or ())
     skip = set(held_names) | set(ignore)
-    obstacles = [bid for name, bid in world.obstacle_ids().items() if name not in skip]
+    obstacles = [b.id for name, b in world.bodies.items() if name not in skip]
+    holders = {world.held_by(h): h for h in TOOL_LINKS if world.held_by(h)}
+    holders.update(hands or {})
     pairs = []
     for name in held_names:
-        hand = world.holder(name)
+        hand = holders.get(name)
         if hand is None:
             raise ValueError(f"{name} is not held by a robot hand")
         pairs.append((world.body_id(name), TOOL_LINKS[hand]))
-    return make_body_validity_fn(world.client, world.robot_id, joint_names, obstacles, pairs, margin)
+    touch = [TOOL_LINKS[h] for h in touching_hands]
+    return make_body_validity_fn(world.client, world.robot_id, joint_names, obstacles, pairs, margin, touch)

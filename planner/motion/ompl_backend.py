@@ -44,7 +44,7 @@ class PlanOptions:
     planner: str = "rrtconnect"  # a key of PLANNERS
     time_limit: float = 0.5  # s, the planner's budget for one query
     straight_first: bool = True  # try the straight segment start -> goal before sampling
-    simplify: str = "shortcut"  # none | reduce (reduceVertices) | shortcut (+ shortcutPath) | full
+    simplify: str = "reduce"  # none | reduce (reduceVertices) | shortcut (+ shortcutPath) | full
     resolution: float = 0.0025  # motion check step as a fraction of the space's extent
     seed: int = 0
     cost_threshold: float = 0.0  # RRT*: stop once the path is at most this long (0 = run the budget)

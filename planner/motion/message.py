@@ -1,0 +1,226 @@
+"""The behavior message (the paper's Figure 6) and the function that builds it from a primitive step.
+
+A message is plain, frozen data: the action, the robot group, the current and goal positions, the
+target object with its 6D pose, box and affordances, the static and dynamic obstacles, and the
+social constraints that changed any of these. It is built from a primitive action's name and
+arguments, its inherited constraints and a :class:`WorldView` (what perception says, world frame),
+never from the simulator itself, so the state machine can build, log and replay it.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field, replace
+from typing import Any, Mapping, Sequence
+
+Vec3 = tuple[float, float, float]
+
+ROBOT_HANDS = ("left_hand", "right_hand")
+# robot groups a message may name: single arms, both arms, optionally with the waist, or the base
+ROBOT_GROUPS = ("left_arm", "right_arm", "dual_arm", "left_arm_waist", "right_arm_waist", "dual_arm_waist", "base")
+
+
+@dataclass(frozen=True)
+class Pose6D:
+    """Position (m) and roll-pitch-yaw (rad) in the world frame."""
+
+    xyz: Vec3
+    rpy: Vec3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class AffordanceMsg:
+    """One affordance part as perceived: its box's centre pose and full size in the world frame."""
+
+    name: str
+    kind: str  # contain, grasp, wrap, support, door_handle, ...
+    pose: Pose6D
+    size: Vec3
+
+
+@dataclass(frozen=True)
+class ObjectMsg:
+    """An object: 6D pose, axis-aligned bounding box (world), affordances."""
+
+    name: str
+    pose: Pose6D
+    box: tuple[Vec3, Vec3]  # (min corner, max corner)
+    affordances: tuple[AffordanceMsg, ...] = ()
+    static: bool = False  # fixed furniture (table, fridge body), part of the 2D map
+    hinge: tuple[Vec3, Vec3] | None = None  # a door's hinge: a point on its axis and the axis (world)
+    door_angle: float | None = None  # rad, 0 = closed
+
+    def affordance(self, kind: str) -> AffordanceMsg | None:
+        """The first affordance of ``kind`` (or named ``kind``), if the object has one."""
+        for a in self.affordances:
+            if a.kind == kind or a.name == kind:
+                return a
+        return None
+
+
+@dataclass(frozen=True)
+class WorldView:
+    """What perception reports, as plain data (world frame, metres, radians)."""
+
+    objects: Mapping[str, ObjectMsg]
+    base: tuple[float, float, float]  # robot base x, y, yaw
+    tools: Mapping[str, Pose6D] = field(default_factory=dict)  # robot hand -> tool pose
+    holding: Mapping[str, str] = field(default_factory=dict)  # robot hand -> object it holds
+    person_hands: Mapping[str, Mapping[str, Vec3]] = field(default_factory=dict)  # person -> side -> hand position
+    extended: Mapping[str, str] = field(default_factory=dict)  # person -> side of the extended hand
+    door_angles: Mapping[str, float] = field(default_factory=dict)  # object -> door angle (rad)
+
+
+@dataclass(frozen=True)
+class BehaviorMessage:
+    """Input of one behavior module (paper Figure 6)."""
+
+    action: str  # the primitive action, e.g. approach_arm
+    behavior: str  # the behavior module, e.g. ApproachToObject
+    robot_group: str  # one of ROBOT_GROUPS
+    hand: str | None  # the acting hand (the first of both for dual_arm)
+    current_position: Pose6D | None  # end-effector (or base) pose now
+    goal_position: Pose6D | None  # where the motion should end (None: the behavior derives it)
+    goal_name: str = ""  # what the goal is: a person, person_hand, an object, a place
+    target_object: ObjectMsg | None = None
+    target_affordance: str = ""  # the affordance kind a constraint names (wrap, grasp, ...)
+    destination: ObjectMsg | None = None  # a second object: container to pour/put into, support
+    held_object: str = ""  # what the acting hand holds now
+    static_objects: tuple[ObjectMsg, ...] = ()
+    dynamic_objects: tuple[ObjectMsg, ...] = ()
+    constraints: tuple[tuple[str, str], ...] = ()  # (key, value) applied to this message
+    args: tuple[str, ...] = ()
+
+    def as_dict(self) -> dict[str, Any]:
+        """A JSON-friendly summary for traces."""
+        def obj(o: ObjectMsg | None) -> Any:
+            return None if o is None else {"name": o.name, "xyz": o.pose.xyz, "rpy": o.pose.rpy,
+                                           "affordances": [a.name for a in o.affordances]}
+
+        return {
+            "action": self.action, "behavior": self.behavior, "robot_group": self.robot_group, "hand": self.hand,
+            "current_position": None if self.current_position is None else self.current_position.xyz,
+            "goal_position": None if self.goal_position is None else self.goal_position.xyz,
+            "goal_name": self.goal_name, "target_object": obj(self.target_object),
+            "target_affordance": self.target_affordance, "destination": obj(self.destination),
+            "held_object": self.held_object, "static_objects": [o.name for o in self.static_objects],
+            "dynamic_objects": [o.name for o in self.dynamic_objects],
+            "constraints": [list(c) for c in self.constraints], "args": list(self.args),
+        }
+
+
+_CONSTRAINT = re.compile(r"^\s*constraint\(\s*(\w+)\s*,\s*(\w+)\s*,\s*(\w+)\s*\)\s*$")
+
+
+def parse_constraints(constraints: Sequence[tuple[str, str] | str]) -> tuple[tuple[str, str], ...]:
+    """Accept ``(key, value)`` pairs or ``constraint(Action,Key,Value)`` atom strings."""
+    out = []
+    for c in constraints:
+        if isinstance(c, str):
+            m = _CONSTRAINT.match(c)
+            if not m:
+                raise ValueError(f"not a constraint atom: {c!r}")
+            out.append((m.group(2), m.group(3)))
+        else:
+            out.append((str(c[0]), str(c[1])))
+    return tuple(out)
+
+
+def _group_for(hand: str | None, dual: bool) -> str:
+    if dual:
+        return "dual_arm"
+    return "right_arm" if hand == "right_hand" else "left_arm"
+
+
+def build_message(
+    primitive_name: str,
+    args: Sequence[str],
+    constraints: Sequence[tuple[str, str] | str],
+    world_view: WorldView,
+    behavior: str = "",
+) -> BehaviorMessage:
+    """Fill a behavior message from a primitive step and perception, then apply its constraints.
+
+    Arguments are read by what they name (a robot hand, a perceived object, a person), not by
+    position: the first object is the target, a second one the destination. Constraints then
+    override: ``affordance`` sets the part to use, ``robot_group`` the arms, ``goal_position``
+    ``person_hand`` the goal (the person's extended hand), ``target_object`` the object acted on
+    (the receiving container for pouring, the carried object for transfer).
+
+    :param primitive_name: e.g. ``approach_arm``.
+    :param args: its arguments as atoms' text (``left_hand``, ``obj_mug``, ``obj_human``).
+    :param constraints: inherited ``(key, value)`` pairs (or ``constraint(A,K,V)`` strings).
+    :param world_view: perception in the world frame.
+    :param behavior: the behavior module named by the action library (default from the name).
+    """
+    from planner.motion.behaviors import behavior_for
+
+    cons = parse_constraints(constraints)
+    objs = world_view.objects
+    hand = next((a for a in args if a in ROBOT_HANDS), None)
+    people = set(world_view.person_hands) | {a for a in args if a in world_view.extended}
+    named = [a for a in args if a in objs and a not in people]
+    target = objs[named[0]] if named else None
+    destination = objs[named[1]] if len(named) > 1 else None
+    person = next((a for a in args if a in people), "")
+    applied: list[tuple[str, str]] = []
+    affordance = ""
+    dual = False
+    goal_name = person
+    goal: Any = None
+    for key, value in cons:
+        if key == "affordance":
+            affordance = value
+        elif key == "robot_group":
+            dual = value.startswith("dual")
+        elif key == "goal_position":
+            goal_name = value
+        elif key == "target_object" and value in objs:
+            if primitive_name.startswith("pour"):  # pour into it; what is poured is what the hand holds
+                destination = objs[value]
+            else:
+                target = objs[value]
+        else:
+            continue
+        applied.append((key, value))
+    if hand is None:
+        hand = next((h for h, o in world_view.holding.items() if target is not None and o == target.name), None)
+    if hand is None and primitive_name not in ("move_base", "approach_base"):
+        hand = "left_hand"
+    held = world_view.holding.get(hand or "", "")
+    if primitive_name.startswith("transfer") and held and target is not None and target.name != held:
+        target = objs.get(held, target)  # what is carried is what the hand holds
+    if goal_name == "person_hand":
+        p = person or next(iter(world_view.extended), "")
+        side = world_view.extended.get(p)
+        if side and p in world_view.person_hands and side in world_view.person_hands[p]:
+            goal = Pose6D(tuple(world_view.person_hands[p][side]))  # type: ignore[arg-type]
+    elif person and person in objs:
+        goal = objs[person].pose
+    group = "base" if primitive_name in ("move_base", "approach_base") else _group_for(hand, dual)
+    current = world_view.tools.get(hand or "") if group != "base" else Pose6D((world_view.base[0], world_view.base[1], 0.0), (0.0, 0.0, world_view.base[2]))
+    acted = {o.name for o in (target, destination) if o is not None}
+    static = tuple(o for n, o in sorted(objs.items()) if o.static and n not in acted)
+    dynamic = tuple(o for n, o in sorted(objs.items()) if not o.static and n not in acted)
+    return BehaviorMessage(
+        action=primitive_name,
+        behavior=behavior or behavior_for(primitive_name),
+        robot_group=group,
+        hand=hand,
+        current_position=current,
+        goal_position=goal,
+        goal_name=goal_name,
+        target_object=target,
+        target_affordance=affordance,
+        destination=destination,
+        held_object=held,
+        static_objects=static,
+        dynamic_objects=dynamic,
+        constraints=tuple(applied),
+        args=tuple(args),
+    )
+
+
+def with_goal(msg: BehaviorMessage, goal: Pose6D, name: str = "") -> BehaviorMessage:
+    """The same message with another goal position."""
+    return replace(msg, goal_position=goal, goal_name=name or msg.goal_name)
