@@ -11,7 +11,7 @@ import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import TYPE_CHECKING, Iterable, Sequence
 
 import rdflib
 
@@ -23,6 +23,9 @@ from reasoner.kb import KB, kb_files, load_kb, parse_files, scene_names
 from reasoner.paths import kb_dir as default_kb_dir
 from reasoner.paths import rules_dir as default_rules_dir
 from reasoner.solver import Session, SolveResult, parse_fact
+
+if TYPE_CHECKING:
+    from reasoner.explain import Explanation
 
 # The rule files of knowledge reasoning, in load order (the planner's files are the planner's).
 INFERENCE_RULES = ("states.lp", "goals.lp", "social.lp")
@@ -281,3 +284,29 @@ def read_facts(path: str | Path) -> list[str]:
     s = Session([Path(path)])
     s.ground()
     return s.solve_or_raise(shown=False).atoms()
+
+
+def explain(km: KnowledgeManager, atom: str, inference: Inference | None = None) -> "Explanation":
+    """Why an atom holds in an inference: the rules (file:line, comment) and the facts they used.
+
+    :param atom: a ground atom, e.g. ``constraint(pour_object,target_object,obj_glass)``
+    :param inference: the inference to explain (default: the manager's last one)
+    """
+    from reasoner.explain import check_ground, explain_from_model, probe_program, rules_of
+
+    target = check_ground(atom)
+    inf = inference or km.last
+    if inf is None:
+        raise RuleError("nothing inferred yet: run a command first")
+    name, args = atoms.split_atom(target)
+    program, chosen = probe_program(rules_of(km.rule_files), name, len(args))
+    s = km._session(km.scene(inf.scene), inf.percepts, [*inf.requests, *inf.context])
+    s.add(program)
+    s.ground()
+    res = s.solve_or_raise(shown=False)
+    sources = {f: "ontology" for f in inf.facts}
+    sources.update({p: "percept" for p in inf.percepts})
+    sources.update({c: "context" for c in inf.context})
+    sources.update({r: "command" for r in inf.requests})
+    model_atoms = {str(x) for x in res.symbols}
+    return explain_from_model(target, model_atoms, chosen, res.symbols, sources)

@@ -1,0 +1,165 @@
+"""``why ATOM``: the rules (file:line, with their comments) and the facts that derive an atom.
+
+Each rule of the inference files whose head has the atom's name and arity is copied into a
+probe ``__stamp_why(K, Head, (PositiveBodyAtoms...)) :- Body.`` and solved with the same inputs
+as the inference; the probes whose head equals the atom name the rule instances that fire and
+the body atoms that made them fire.  Nothing is hard-coded about states, goals or constraints.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import clingo
+from clingo import ast
+
+from reasoner.errors import QueryError, RuleError
+from reasoner.solver import parse_fact
+
+_WHY = "__stamp_why"
+
+
+@dataclass(frozen=True)
+class RuleInfo:
+    """One rule of a rule file with where it is and what its comment says."""
+
+    file: str
+    line: int
+    name: str  # head predicate
+    arity: int
+    text: str  # the rule's source lines
+    comment: str  # the comment lines just above it
+    probe_head: str
+    positives: tuple[str, ...]
+    body: str
+
+
+@dataclass(frozen=True)
+class Reason:
+    """One rule instance that derives the atom, with the body atoms and where each came from."""
+
+    rule: RuleInfo
+    because: tuple[tuple[str, str], ...]  # (atom, source: "ontology"/"percept"/"context"/"request"/"derived")
+
+
+@dataclass(frozen=True)
+class Explanation:
+    atom: str
+    source: str  # "derived", "ontology", "percept", "context", "request" or "not in the model"
+    reasons: tuple[Reason, ...]
+
+    def format(self) -> str:
+        """Readable text: each rule's place and comment, then the facts it used."""
+        if not self.reasons:
+            if self.source == "not in the model":
+                return f"{self.atom} does not hold (no rule derives it from the current facts)"
+            return f"{self.atom} is a given fact ({self.source})"
+        out = [f"{self.atom} holds because:"]
+        for r in self.reasons:
+            out.append(f"  {r.rule.file}:{r.rule.line}")
+            out.extend(f"    {c}" for c in r.rule.comment.splitlines())
+            out.extend(f"    | {t}" for t in r.rule.text.splitlines())
+            for atom, src in r.because:
+                out.append(f"      {atom}  [{src}]")
+        return "\n".join(out)
+
+
+class _NameAnonymous(ast.Transformer):
+    """Give each ``_`` its own name so the probe may copy body atoms into its head."""
+
+    def __init__(self) -> None:
+        self.n = 0
+
+    def visit_Variable(self, node: ast.AST) -> ast.AST:  # noqa: N802 (clingo's visitor name)
+        if node.name == "_":
+            self.n += 1
+            return node.update(name=f"Anon__{self.n}")
+        return node
+
+
+def _comment_above(lines: list[str], line: int) -> str:
+    """The comment lines of the paragraph (up to the blank line above) a rule sits in."""
+    out: list[str] = []
+    i = line - 2
+    while i >= 0 and lines[i].strip():
+        if lines[i].lstrip().startswith("%"):
+            out.append(lines[i].strip())
+        i -= 1
+    return "\n".join(reversed(out))
+
+
+def rules_of(files: Sequence[Path]) -> list[RuleInfo]:
+    """Every normal rule (single atom head) of the files, with location and comment."""
+    infos: list[RuleInfo] = []
+    for path in files:
+        stmts: list[ast.AST] = []
+        try:
+            ast.parse_files([str(path)], stmts.append, logger=lambda _c, _t: None)
+        except RuntimeError as exc:
+            raise RuleError(f"{path}: does not parse (run `stamp rules check`)") from exc
+        lines = path.read_text(encoding="utf-8").splitlines()
+        for st in stmts:
+            if st.ast_type != ast.ASTType.Rule or st.head.ast_type != ast.ASTType.Literal:
+                continue
+            atom = st.head.atom
+            if atom.ast_type != ast.ASTType.SymbolicAtom or not st.body:
+                continue
+            term = atom.symbol
+            if term.ast_type != ast.ASTType.Function:
+                continue
+            st = _NameAnonymous()(st)
+            positives = tuple(
+                str(lit.atom.symbol)
+                for lit in st.body
+                if lit.ast_type == ast.ASTType.Literal and lit.sign == ast.Sign.NoSign
+                and lit.atom.ast_type == ast.ASTType.SymbolicAtom
+            )
+            begin, end = st.location.begin.line, st.location.end.line
+            infos.append(
+                RuleInfo(
+                    str(path), begin, term.name, len(term.arguments), "\n".join(lines[begin - 1 : end]),
+                    _comment_above(lines, begin), str(term), positives, ", ".join(str(b) for b in st.body),
+                )
+            )
+    return infos
+
+
+def probe_program(rules: Sequence[RuleInfo], name: str, arity: int) -> tuple[str, list[RuleInfo]]:
+    """The probe rules for the rules whose head is ``name/arity``."""
+    chosen = [r for r in rules if r.name == name and r.arity == arity]
+    lines = []
+    for k, r in enumerate(chosen):
+        body_terms = "(" + ",".join(r.positives) + ("," if len(r.positives) == 1 else "") + ")" if r.positives else "()"
+        lines.append(f"{_WHY}({k},{r.probe_head},{body_terms}) :- {r.body}.")
+    return "\n".join(lines) + f"\n#show {_WHY}/3.\n", chosen
+
+
+def explain_from_model(atom: str, model_atoms: set[str], chosen: list[RuleInfo], probes: Sequence[clingo.Symbol],
+                       sources: dict[str, str]) -> Explanation:
+    """Assemble an explanation from solved probe atoms."""
+    target = str(parse_fact(atom))
+    reasons = []
+    for sym in probes:
+        if sym.name != _WHY or str(sym.arguments[1]) != target:
+            continue
+        rule = chosen[sym.arguments[0].number]
+        body = tuple((str(b), sources.get(str(b), "derived")) for b in sym.arguments[2].arguments)
+        reasons.append(Reason(rule, body))
+    if target not in model_atoms:
+        source = "not in the model"
+    elif reasons:
+        source = "derived"
+    else:
+        source = sources.get(target, "derived")
+    uniq = {(r.rule.file, r.rule.line, r.because): r for r in reasons}
+    return Explanation(target, source, tuple(uniq[k] for k in sorted(uniq)))
+
+
+def check_ground(atom: str) -> str:
+    """The atom in clingo text form; a pattern with variables is refused with a hint."""
+    try:
+        return str(parse_fact(atom))
+    except Exception as exc:
+        raise QueryError(f"why needs a ground atom such as goal(graspedBy(obj_human,obj_cup)): {exc}") from exc
