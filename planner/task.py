@@ -146,3 +146,17 @@ def plan(
 ) -> PlanResult:
     """One-call form of :meth:`TaskPlanner.plan`."""
     return TaskPlanner(rules, limits).plan(init, goal, facts)
+
+
+def split_problem(facts: Sequence[str]) -> tuple[list[str], list[str], list[str]]:
+    """Split ``init(F)`` / ``goal(G)`` / other facts (a hand-written problem file) into three lists."""
+    init, goal, rest = [], [], []
+    for f in facts:
+        f = f.strip().rstrip(".")
+        if f.startswith("init(") and f.endswith(")"):
+            init.append(f[5:-1])
+        elif f.startswith("goal(") and f.endswith(")"):
+            goal.append(f[5:-1])
+        else:
+            rest.append(f)
+    return init, goal, rest

@@ -17,7 +17,7 @@
 % Add or change an action here only: the planner, the decomposer, the PDDL export and
 % `stamp rules check` read everything from these atoms.
 
-#defined init/1.  #defined isa/2.  #defined suitable/2.  #defined maybe/1.  #defined expand/1.
+#defined init/1.  #defined goal/1.  #defined isa/2.  #defined suitable/2.  #defined maybe/1.  #defined expand/1.
 
 % ---------------------------------------------------------------- types (from the ontology) --
 hand(H)   :- isa(H, robot_hand).
@@ -127,7 +127,10 @@ add(A, openedHand(H))  :- action(A, open_hand), A = open_hand(H).
 % 14 pour_object(H, D, C, P): pour drink D, held in H, into cup C standing on P
 schema(pour_object, primitive). param(pour_object, 1, hand). param(pour_object, 2, object).
 param(pour_object, 3, cup). param(pour_object, 4, place). plannable(pour_object).
-action(pour_object(H,D,C,P), pour_object) :- hand(H), pourable(D), cup(C), at(C,P), place(P), C != D.
+% (only drinks a goal asks for are poured: pouring anything else never helps, and drinks x cups
+%  instances would dominate grounding in a big kitchen)
+wanted(D) :- goal(inContGeneric(_, D)).
+action(pour_object(H,D,C,P), pour_object) :- hand(H), pourable(D), wanted(D), cup(C), at(C,P), place(P), C != D.
 action(pour_object(H,D,C,P), pour_object) :- expand(pour_object(H,D,C,P)).
 pre(A, graspedBy(H,D))      :- action(A, pour_object), A = pour_object(H,D,C,P).
 pre(A, on(C,P))             :- action(A, pour_object), A = pour_object(H,D,C,P).
