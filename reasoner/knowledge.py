@@ -22,7 +22,7 @@ from reasoner.facts import Translation, translate
 from reasoner.kb import KB, kb_files, load_kb, parse_files, scene_names
 from reasoner.paths import kb_dir as default_kb_dir
 from reasoner.paths import rules_dir as default_rules_dir
-from reasoner.solver import Session, SolveResult, parse_fact
+from reasoner.solver import Session, SolveResult, parse_fact, parse_files as parse_rule_files, parse_program
 
 if TYPE_CHECKING:
     from reasoner.explain import Explanation
@@ -73,6 +73,7 @@ class SceneKnowledge:
     translation: Translation
     solver_facts: tuple[str, ...]
     solver_text: str
+    solver_program: list = field(default_factory=list)  # solver_text parsed once (clingo AST)
 
 
 class KnowledgeManager:
@@ -102,6 +103,8 @@ class KnowledgeManager:
             raise RuleError(
                 f"rule file{'s' if len(missing) > 1 else ''} missing in {self.rules_dir}: " + ", ".join(p.name for p in missing)
             )
+        # Parsed once: a session then adds statements instead of re-parsing the files (~1.5 ms).
+        self._rules = parse_rule_files(self.rule_files)
         self._used = {m for p in self.rule_files for m in _NAME.findall(p.read_text(encoding="utf-8"))}
         for sk in self._scenes.values():
             self._select_facts(sk)
@@ -111,6 +114,7 @@ class KnowledgeManager:
         used = tuple(f for f in sk.translation.facts if f.split("(", 1)[0] in self._used)
         sk.solver_facts = used
         sk.solver_text = "".join(f"{f}.\n" for f in used)
+        sk.solver_program = parse_program(sk.solver_text)
 
     # -- ontology ---------------------------------------------------------------------------
     def scenes(self) -> list[str]:
@@ -164,8 +168,9 @@ class KnowledgeManager:
 
     # -- inference --------------------------------------------------------------------------
     def _session(self, sk: SceneKnowledge, percepts: Sequence[str], extra: Iterable[str]) -> Session:
-        s = Session(self.rule_files)
-        s.add(sk.solver_text)
+        s = Session()
+        s.add_statements(self._rules, self.rule_files)
+        s.add_statements(sk.solver_program)
         text = "\n".join(p.strip() if p.strip().endswith(".") else p.strip() + "." for p in percepts if p.strip())
         try:
             s.add(text)
@@ -209,6 +214,17 @@ class KnowledgeManager:
         """
         t0 = time.perf_counter()
         requests = self.parse_command(command)
+        inf, unmet = self._infer(command, requests, scene, percepts, context, t0)
+        if not inf.goal:
+            raise GoalError(self._why_no_goal(inf, unmet))
+        return inf
+
+    def infer_states(self, scene: str, percepts: Iterable[str], context: Sequence[str] = ()) -> Inference:
+        """The states of a scene without a request (no goal, no constraints): for `ask` and `why`."""
+        return self._infer("", [], scene, percepts, context, time.perf_counter())[0]
+
+    def _infer(self, command: str, requests: list[str], scene: str, percepts: Iterable[str], context: Sequence[str],
+               t0: float) -> tuple[Inference, list[str]]:
         ctx = self.check_context(context)
         t1 = time.perf_counter()
         sk = self.scene(scene)
@@ -232,9 +248,7 @@ class KnowledgeManager:
             sk.solver_facts, timings,
         )
         self.last = inf
-        if not inf.goal:
-            raise GoalError(self._why_no_goal(inf, parts["unmet"]))
-        return inf
+        return inf, parts["unmet"]
 
     def _why_no_goal(self, inf: Inference, unmet: list[str]) -> str:
         tr = self.scene(inf.scene).translation

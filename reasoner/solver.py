@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence, TypeVar
 
 import clingo
+from clingo import ast
 
 from reasoner.errors import FactError, RuleError, SourceLocation
 
@@ -171,6 +172,22 @@ class Session:
         """Add program text to a part (messages then say ``<block>:line:col``)."""
         self._call(self._ctl.add, part, list(params), program)
 
+    def add_statements(self, statements: Sequence[ast.AST], files: Sequence[Path | str] = ()) -> None:
+        """Add pre-parsed statements (:func:`parse_files`): no parsing per session, locations kept.
+
+        :param files: the files the statements came from (named in errors)
+        """
+        self.files.extend(Path(f) for f in files)
+        t0 = time.perf_counter()
+
+        def build() -> None:
+            with ast.ProgramBuilder(self._ctl) as b:
+                for st in statements:
+                    b.add(st)
+
+        self._call(build)
+        self.timings["load_s"] += time.perf_counter() - t0
+
     def add_facts(self, facts: Iterable[FactLike], part: str = "base") -> int:
         """Add ground facts (strings in clingo text form or symbols) to ``part``; returns how many.
 
@@ -245,6 +262,36 @@ class Session:
     def control(self) -> clingo.Control:
         """The wrapped Control, for what this class does not offer (use sparingly)."""
         return self._ctl
+
+
+def parse_files(files: Sequence[Path | str]) -> list[ast.AST]:
+    """Parse rule files once into statements for :meth:`Session.add_statements`.
+
+    :raises RuleError: a missing file, or syntax errors as ``file:line:col: error: message``
+    """
+    messages: list[SolverMessage] = []
+    stmts: list[ast.AST] = []
+    for f in files:
+        if not Path(f).is_file():
+            raise RuleError(f"{f}: rule file not found")
+    try:
+        ast.parse_files([str(f) for f in files], stmts.append,
+                        logger=lambda code, text: messages.append(SolverMessage.parse(code, text)))
+    except RuntimeError as exc:
+        errors = [m for m in messages if m.level == "error"] or messages
+        raise RuleError("\n".join(str(m) for m in errors) or str(exc), errors) from exc
+    return stmts
+
+
+def parse_program(text: str) -> list[ast.AST]:
+    """Parse program text (e.g. generated facts) into statements; errors say ``<string>:line:col``."""
+    messages: list[SolverMessage] = []
+    stmts: list[ast.AST] = []
+    try:
+        ast.parse_string(text, stmts.append, logger=lambda code, t: messages.append(SolverMessage.parse(code, t)))
+    except RuntimeError as exc:
+        raise RuleError("\n".join(str(m) for m in messages) or str(exc), messages) from exc
+    return stmts
 
 
 def check_rule_files(files: Sequence[Path | str], facts: Iterable[FactLike] = ()) -> list[SolverMessage]:
