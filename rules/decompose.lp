@@ -2,7 +2,8 @@
 %
 % Inputs : actions.lp, step/2 (Index, planned action instance), init/1 (the states planned from),
 %          constraint/3 (Kind, Key, Value: a social constraint on every action of that kind),
-%          bound/3 (Index, Key, Value: a constraint bound to one planned step).
+%          bound/3 (Index, Key, Value: a constraint bound to one planned step), bound/4 (Index,
+%          Kind, Key, Value: the knowledge manager's binding, for actions of Kind within step Index).
 % Outputs: prim/4 (Index, Order, primitive instance, its name), skipped/3 (Index, Order, instance),
 %          pcon/4 (Index, Order, Key, Value), node/4 (Position, Depth, instance, Index).
 %
@@ -10,7 +11,7 @@
 % the table needs no approach_base): the state is followed through the primitives of each step,
 % starting from the planned state before that step.
 
-#defined step/2.  #defined constraint/3.  #defined bound/3.  #defined maybe/1.
+#defined step/2.  #defined constraint/3.  #defined bound/3.  #defined bound/4.  #defined maybe/1.
 
 expand(A) :- step(_, A).
 maybe(F) :- initially(F).
@@ -41,6 +42,7 @@ prim(T, K, B, N) :- at_k(T, K, B), not skipped(T, K, B), action(B, N).
 % ---- constraints: by kind anywhere in the tree, by binding on the planned step, then inherited
 has(P, Key, V) :- node(P, _, A, _), action(A, N), constraint(N, Key, V).
 has(P, Key, V) :- node(P, 0, _, T), bound(T, Key, V).
+has(P, Key, V) :- node(P, _, A, T), action(A, N), bound(T, N, Key, V).
 has(C, Key, V) :- has(P, Key, V), child(P, C), node(C, _, B, _), action(B, N), schema(N, compound).
 has(C, Key, V) :- has(P, Key, V), child(P, C), node(C, _, B, _), action(B, N), schema(N, primitive), inherits(Key, N).
 pcon(T, K, Key, V) :- leaf(P, B, T), order(P, K), has(P, Key, V), not skipped(T, K, B).

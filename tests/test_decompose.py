@@ -1,0 +1,68 @@
+"""DecodePlan: primitive sequences (paper §3.2) and constraint inheritance (Figure 9)."""
+
+from __future__ import annotations
+
+from test_task import problem
+
+from planner.decompose import decompose
+from planner.task import plan
+
+
+def prims(name: str, constraints: list[str] = []) -> list:
+    init, goal, facts = problem(name)
+    r = plan(init, goal, facts)
+    assert r.plan is not None
+    return decompose(r.plan, constraints)
+
+
+def test_case1_primitive_sequence_as_in_the_paper() -> None:
+    seq = [str(p) for p in prims("cup_table")]
+    assert seq == ["open_hand(right_hand)", "approach_arm(right_hand,obj_mug,obj_table)", "close_hand(right_hand)", "transfer_object(right_hand,obj_mug,obj_human)"]
+
+
+def test_case5_primitive_sequence_starts_as_in_the_paper_and_pours() -> None:
+    seq = [str(p) for p in prims("drinks_coffee")]
+    assert seq[:3] == ["open_hand(right_hand)", "approach_arm(right_hand,obj_coffee,obj_table)", "close_hand(right_hand)"]
+    assert seq[3] == "pour_object(right_hand,obj_coffee,obj_mug,obj_table)"
+
+
+def test_case7_contains_the_papers_sequence() -> None:
+    names = [(p.name, p.args) for p in prims("kitchen_fridge")]
+    # paper: move_base, open_door, approach_arm(milk), close_hand, move_base, transfer_object
+    want = [("approach_base", ("obj_fridge",)), ("open_door", ("right_hand", "obj_fridge")),
+            ("approach_arm", ("right_hand", "obj_milk", "obj_fridge")), ("close_hand", ("right_hand",)),
+            ("approach_base", ("obj_human",)), ("transfer_object", ("right_hand", "obj_milk", "obj_human"))]
+    it = iter(names)
+    assert all(w in it for w in want), names
+    # the second approach_base of open_container and the takeout's approach_base are skipped (robot there)
+    assert sum(1 for n, a in names if n == "approach_base" and a == ("obj_fridge",)) == 1
+
+
+def test_behaviors_come_from_the_library() -> None:
+    ps = prims("kitchen_fridge_replan")
+    assert {p.name: p.behavior for p in ps}["relocate_obstacle"] == "RelocateObstacle"
+    assert all(p.behavior for p in ps)
+
+
+def test_wrap_on_hold_object_passes_to_approach_arm_only() -> None:
+    ps = prims("cup_table", ["constraint(hold_object,affordance,wrap)", "constraint(transfer_object,affordance,grasp)"])
+    got = {p.name: p.constraints for p in ps}
+    assert got["approach_arm"] == (("affordance", "wrap"),)
+    assert got["close_hand"] == () and got["open_hand"] == ()
+    assert got["transfer_object"] == (("affordance", "grasp"),)
+
+
+def test_constraints_flow_through_nested_compounds() -> None:
+    ps = prims("kitchen_fridge", ["bound(2,takeout_object,affordance,wrap)"])
+    arm = [p for p in ps if p.name == "approach_arm" and "obj_milk" in p.args][0]
+    assert arm.constraints == (("affordance", "wrap"),)
+    assert arm.path == ("takeout_object(right_hand,obj_milk,obj_fridge)", "hold_object(right_hand,obj_milk,obj_fridge)", "approach_arm(right_hand,obj_milk,obj_fridge)")
+    door_arm = [p for p in ps if p.name == "approach_arm" and "obj_milk" not in p.args][0]
+    assert door_arm.constraints == ()
+
+
+def test_tray_serving_transfers_the_tray() -> None:
+    ps = prims("kitchen_fridge_tray", ["constraint(transfer_object,target_object,obj_tray)"])
+    t = [p for p in ps if p.name == "transfer_object"][0]
+    assert t.args == ("right_hand", "obj_tray", "obj_human") and t.constraints == (("target_object", "obj_tray"),)
+    assert "putup_object" in [p.name for p in ps]
