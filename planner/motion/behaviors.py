@@ -25,6 +25,7 @@ from sim.types import ARM_JOINTS, WAIST_JOINTS
 
 PREGRASP_M = 0.10  # the final approach: a straight 10 cm along the tool axis
 LIFT_M = 0.07
+HAND_CLEARANCE = 0.05  # the object's grasp point above the person's palm
 ARM_SPEED = 0.6  # fraction of the joint velocity limits used for free motions
 SLOW = 0.25  # ... and for contact motions (final approach, tilt, door arc)
 
@@ -115,7 +116,7 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
             continue
         vel = ctx.velocity(names)
         return rec.done([timed(ctx, names, path, vel, slow=ARM_SPEED), timed(ctx, names, final, vel, slow=SLOW)],
-                        grasp=grasp_pose, joints=names)
+                        grasp=(tuple(float(v) for v in grasp_pose[0]), tuple(grasp_pose[1])), joints=names)
     return rec.fail(reason)
 
 
@@ -154,18 +155,23 @@ def lift(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, names: tuple[
 
 
 def _handover_point(msg: BehaviorMessage, ctx: Ctx, hand: str) -> np.ndarray | None:
+    """Where to offer the object: the person's extended hand, or in front of the robot towards the person."""
+    from sim.types import BASE_JOINTS
+
     goal = msg.goal_position
     if goal is None:
         return None
     g = np.asarray(goal.xyz, float)
     if msg.goal_name == "person_hand":
-        return g + np.array([0.0, 0.0, 0.06])  # just above the open palm
-    shoulder = np.asarray(ctx.tool_pose(hand)[0], float)
-    d = g[:2] - shoulder[:2]
+        return g + np.array([0.0, 0.0, HAND_CLEARANCE])  # just above the open palm
+    bx, by, _ = ctx.joint_positions(BASE_JOINTS)
+    d = g[:2] - np.array([bx, by])
     dist = float(np.linalg.norm(d))
-    step = min(max(dist - 0.45, 0.0), 0.25)  # towards the person, stopping well short of them
-    p = shoulder[:2] + (d / max(dist, 1e-9)) * step
-    return np.array([p[0], p[1], max(shoulder[2], 0.95)])
+    u = d / max(dist, 1e-9)
+    reach = min(0.5, max(dist - 0.4, 0.3))  # towards the person, stopping short of them
+    side = 0.08 if hand == "left_hand" else -0.08  # a little to the carrying arm's side
+    p = np.array([bx, by]) + u * reach + np.array([-u[1], u[0]]) * side
+    return np.array([p[0], p[1], 0.98])
 
 
 def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
@@ -188,16 +194,19 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
         return rec.fail(f"{obj.name} has no {msg.target_affordance} affordance")
     if aff is not None:  # turn so the part faces the person
         delta0 = wrap_angle(yaw_of(person - point) - yaw_of(np.asarray(aff.pose.xyz) - obj_c))
-        if msg.goal_name != "person_hand":
-            delta0 = wrap_angle(yaw_of(person - obj_c) - yaw_of(np.asarray(aff.pose.xyz) - obj_c))
-    offsets = _ordered([math.radians(d) for d in (-10, 0, 10)], baseline) if aff is not None else [0.0]
-    heights = _ordered([0.0, 0.05, -0.05], baseline) if msg.goal_name != "person_hand" else [0.0, 0.02]
+    # the turn: within 15 degrees when a part must face the person (the test allows 20), freer otherwise
+    offsets = _ordered([math.radians(d) for d in ((-15, -8, 0, 8, 15) if aff is not None else (-30, -15, 0, 15, 30))], baseline)
+    if msg.goal_name == "person_hand":
+        shifts = [(0.0, 0.0, 0.0), (0.0, 0.0, 0.02)]
+    else:
+        shifts = [(0.0, 0.0, 0.0), (0.0, 0.0, -0.08), (-0.06, 0.0, 0.0), (0.0, 0.06, 0.0), (0.0, -0.06, 0.0)]
+        shifts = shifts if baseline else sorted(shifts, key=lambda s: sum(abs(v) for v in s))
     rel = np.asarray(tp) - obj_c  # tool offset from the object's centre (rotates with the object)
     cands = []
-    for dz in heights:
+    for sh in shifts:
         for off in offsets:
             r = rot_z(delta0 + off)
-            cands.append((r @ m_tool, point + np.array([0, 0, dz]) + r @ rel))
+            cands.append((r @ m_tool, point + np.asarray(sh) + r @ rel))
     names = arm_joints(hand)
     lifted = lift(ctx, rec, msg, hand, names, held)
     if lifted is None:
@@ -211,7 +220,20 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
     if isinstance(got, str):
         return rec.fail(got)
     steps.append(timed(ctx, names, got[1], ctx.velocity(names), slow=ARM_SPEED))
-    return rec.done(steps, goal=tuple(point), turn=delta0, joints=names)
+    return rec.done(steps, goal=tuple(float(v) for v in point), turn=float(delta0), joints=names)
+
+
+def _support_poses(centre: np.ndarray, far: np.ndarray, half: float, other: str) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Where the second hand steadies the object: around its far side, facing it, from that hand's side first."""
+    out = []
+    toward = 1.0 if other == "left_hand" else -1.0  # turn the far direction towards the supporting arm
+    for ang in (1.2, 0.9, 1.5, 0.6, 0.3, 0.0):
+        for pitch in (0.0, math.radians(25)):
+            d = rot_z(toward * ang) @ far
+            for down in (True, False):
+                m = side_grasp(yaw_of(-d), down, pitch)
+                out.append((centre - m[:, 2] * (half + 0.035), m))
+    return out
 
 
 def _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps) -> MotionResult:
@@ -229,14 +251,10 @@ def _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps) -> Moti
         q1 = ctx.ik(hand, p, quat_from_matrix(m), seeds=[q_up])
         if q1 is None:
             continue
-        obj_goal = p - m[:, 2] * 0.0  # the tool point is inside the held object's grasp region
-        side = -1.0 if other == "right_hand" else 1.0
-        for ang in (0.0, 0.3, -0.3):
-            lateral = rot_z(ang) @ (m @ np.array([0.0, side, 0.0]))
-            lateral[2] = 0.0
-            lateral /= max(np.linalg.norm(lateral), 1e-9)
-            p2 = obj_goal + lateral * (half + 0.05)
-            m2 = side_grasp(yaw_of(-lateral), True)
+        far = m[:, 2].copy()
+        far[2] = 0.0
+        far /= max(np.linalg.norm(far), 1e-9)
+        for p2, m2 in _support_poses(p, far, half, other):
             q2 = ctx.ik(other, p2, quat_from_matrix(m2), seeds=[q_other])
             if q2 is None:
                 continue
@@ -248,7 +266,7 @@ def _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps) -> Moti
             res = plan_path(ctx, rec, both, valid, start, [goal], len(rec.queries))
             if res.ok:
                 steps.append(timed(ctx, both, res.path, ctx.velocity(both), slow=ARM_SPEED))
-                return rec.done(steps, goal=tuple(p), joints=both, second_hand=tuple(p2))
+                return rec.done(steps, goal=tuple(float(v) for v in p), joints=both, second_hand=tuple(float(v) for v in p2))
             reason = res.reason or NO_PATH
     return rec.fail(reason)
 
@@ -256,6 +274,7 @@ def _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps) -> Moti
 # --- MoveBase ---------------------------------------------------------------------------------------
 BASE_HALF = (0.25, 0.23)  # the base's footprint (half sizes, m) as the 2D map sees it
 BASE_CLEARANCE = 0.03
+WORK_GAP = 0.3  # room between the base and a floor-standing target, for the arms to work in
 BASE_HEIGHT = 0.35  # objects whose box starts above this pass over the base (things on tables)
 
 
@@ -305,17 +324,20 @@ def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], ba
     c = _centre(tgt) if msg.goal_name != "person_hand" else np.asarray(msg.goal_position.xyz)  # type: ignore[union-attr]
     cur = msg.current_position.xyz if msg.current_position else (0.0, 0.0, 0.0)
     home = yaw_of(np.asarray(cur[:2]) - c[:2])  # from the target towards where the robot is now
-    out = []
-    for off in _ordered([math.radians(d) for d in (-90, -60, -30, 0, 30, 60, 90)], baseline):
+    found = []
+    offsets = [math.radians(d) for d in range(-150, 181, 30)]
+    for off in offsets:
         a = home + off
         u = np.array([math.cos(a), math.sin(a)])
-        for k in range(60):  # march out until the footprint is free
+        for k in range(45):  # march out until the footprint is free, but stay within reach
             d = standoff + 0.02 * k
             q = (float(c[0] + u[0] * d), float(c[1] + u[1] * d), wrap_angle(a + math.pi))
             if valid(q):
-                out.append(q)
+                found.append((d + 0.15 * abs(off), q))
                 break
-    return out
+    if baseline:
+        return [q for _, q in found]
+    return [q for _, q in sorted(found)]
 
 
 def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
@@ -329,7 +351,14 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
     start = ctx.joint_positions(BASE_JOINTS)
     if not valid(start):  # started touching: plan with no clearance rather than refuse to move
         valid = base_validity(boxes, 0.0)
-    goals = base_goal(msg, valid, baseline)
+    goal_valid = valid
+    tgt = msg.target_object
+    if tgt is not None and tgt.box[0][2] < BASE_HEIGHT:  # standing on the floor (a person, a fridge): leave room to work
+        g = WORK_GAP
+        grown = [b for b in boxes if b != (tgt.box[0][0], tgt.box[0][1], tgt.box[1][0], tgt.box[1][1])]
+        grown.append((tgt.box[0][0] - g, tgt.box[0][1] - g, tgt.box[1][0] + g, tgt.box[1][1] + g))
+        goal_valid = base_validity(grown)
+    goals = base_goal(msg, goal_valid, baseline)
     if not goals:
         return rec.fail(GOAL_COLLISION if msg.target_object else "no goal position")
     xs = [b[0] for b in boxes] + [b[2] for b in boxes] + [start[0], *(g[0] for g in goals)]
@@ -454,7 +483,7 @@ def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: boo
             steps = [timed(ctx, names, lifted, vel, slow=SLOW), timed(ctx, names, res.path, vel, slow=ARM_SPEED),
                      timed(ctx, names, tilt, vel, slow=SLOW), Step("wait", seconds=POUR_WAIT_S),
                      timed(ctx, names, list(reversed(tilt)), vel, slow=SLOW)]
-            return rec.done(steps, pour_point=tuple(mouth), into=dest.name)
+            return rec.done(steps, pour_point=tuple(float(v) for v in mouth), into=dest.name)
     return rec.fail(reason)
 
 
@@ -514,7 +543,7 @@ def place_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
             reason = res.reason
             continue
         return rec.done([timed(ctx, names, lifted, vel, slow=SLOW), timed(ctx, names, res.path, vel, slow=ARM_SPEED),
-                         timed(ctx, names, down, vel, slow=SLOW)], place=tuple(c), matrix=m.tolist())
+                         timed(ctx, names, down, vel, slow=SLOW)], place=tuple(float(v) for v in c))
     return rec.fail(reason)
 
 

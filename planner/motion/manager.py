@@ -19,7 +19,7 @@ from planner.motion.plan_util import MotionResult
 from sim.collision import make_validity_fn
 from sim.types import ARM_JOINTS, FINGER_JOINTS, TOOL_LINKS, WAIST_JOINTS, ExecResult
 
-IK_SPREAD = 4  # spread seed postures tried after the given seeds and the current pose
+IK_SPREAD = 2  # spread seed postures tried after the given seeds and the current pose
 
 Config = tuple[float, ...]
 
@@ -63,13 +63,8 @@ def world_view(world: Any) -> WorldView:
             hinge = (tuple(ls[4]), axis)
             angle = float(c.getJointState(b.id, j)[0])
             door_angles[name] = angle
-        for part in b.spec.parts:
-            if part.side and part.joint is None and "hand" in part.name:
-                fp, fq = world.part_frame(name, part.name) if part.name in b.link_of_part and b.link_of_part[part.name] != -1 else (pos, orn)
-                hp = c.multiplyTransforms(fp, fq, part.pose.xyz, (0, 0, 0, 1))[0]
-                person_hands.setdefault(name, {})[part.side] = tuple(hp)  # type: ignore[assignment]
-        for part in b.spec.parts:  # a hand attached to a jointed arm part
-            if part.side and part.joint is not None and part.joint.axis == (0.0, 0.0, 0.0) and "hand" in part.name:
+        for part in b.spec.parts:  # a person's hand: a sided part rigidly attached to its arm
+            if part.side and part.joint is not None and part.name not in b.revolute:
                 fp, fq = world.part_frame(name, part.name)
                 hp = c.multiplyTransforms(fp, fq, part.pose.xyz, (0, 0, 0, 1))[0]
                 person_hands.setdefault(name, {})[part.side] = tuple(hp)  # type: ignore[assignment]

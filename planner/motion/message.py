@@ -159,7 +159,8 @@ def build_message(
     objs = world_view.objects
     hand = next((a for a in args if a in ROBOT_HANDS), None)
     people = set(world_view.person_hands) | {a for a in args if a in world_view.extended}
-    named = [a for a in args if a in objs and a not in people]
+    base_move = primitive_name in ("move_base", "approach_base")
+    named = [a for a in args if a in objs and (base_move or a not in people)]  # the base may go to a person
     target = objs[named[0]] if named else None
     destination = objs[named[1]] if len(named) > 1 else None
     person = next((a for a in args if a in people), "")
@@ -185,7 +186,7 @@ def build_message(
         applied.append((key, value))
     if hand is None:
         hand = next((h for h, o in world_view.holding.items() if target is not None and o == target.name), None)
-    if hand is None and primitive_name not in ("move_base", "approach_base"):
+    if hand is None and not base_move:
         hand = "left_hand"
     held = world_view.holding.get(hand or "", "")
     if primitive_name.startswith("transfer") and held and target is not None and target.name != held:
@@ -197,7 +198,9 @@ def build_message(
             goal = Pose6D(tuple(world_view.person_hands[p][side]))  # type: ignore[arg-type]
     elif person and person in objs:
         goal = objs[person].pose
-    group = "base" if primitive_name in ("move_base", "approach_base") else _group_for(hand, dual)
+    elif primitive_name.startswith("transfer") and destination is not None:
+        goal_name, goal = goal_name or destination.name, destination.pose  # carry it to that one
+    group = "base" if base_move else _group_for(hand, dual)
     current = world_view.tools.get(hand or "") if group != "base" else Pose6D((world_view.base[0], world_view.base[1], 0.0), (0.0, 0.0, world_view.base[2]))
     acted = {o.name for o in (target, destination) if o is not None}
     static = tuple(o for n, o in sorted(objs.items()) if o.static and n not in acted)
