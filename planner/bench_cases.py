@@ -1,0 +1,196 @@
+"""``stamp bench cases``: the paper's Table 2, ours beside the paper's.
+
+Each trial runs one case end to end in its own PyBullet client (one process per job) with seeded,
+randomized poses; the table gives success rates and mean/median module times, the targets of
+issue 7 are checked and printed, and the result is saved as JSON, Markdown, CSV and a PNG chart.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import platform
+import statistics
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any, Iterable
+
+from reasoner.errors import StampError
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "tests" / "scenarios"
+
+# The paper's Table 2 (CoppeliaSim, 50 trials each): success, reasoning, task plan, motion plan,
+# robot movement, total (seconds).
+PAPER = {
+    1: (1.00, 0.08, 0.32, 3.41, 34.42, 38.23),
+    2: (1.00, 0.08, 0.43, 4.74, 31.38, 36.63),
+    3: (0.86, 0.05, 0.28, 9.06, 57.45, 66.84),
+    4: (1.00, 0.37, 0.25, 5.54, 32.60, 38.76),
+    5: (0.92, 1.52, 0.47, 8.42, 24.19, 34.60),
+    6: (0.98, 1.81, 0.31, 6.38, 13.78, 22.28),
+    7: (0.98, 1.62, 0.49, 7.47, 245.12, 254.70),
+    8: (0.92, 1.38, 0.51, 8.62, 320.89, 331.40),
+}
+MODULES = ("knowledge_reasoning", "task_planning", "motion_planning", "robot_movement", "total")
+TARGETS = {"knowledge_reasoning": 0.010, "task_planning": 0.020, "motion_planning": 1.0}
+
+
+def parse_cases(text: str) -> list[int]:
+    """``"1-8"`` or ``"1,3,5"`` -> case numbers; a bad list is a StampError."""
+    out: list[int] = []
+    try:
+        for part in text.split(","):
+            if "-" in part:
+                a, b = part.split("-", 1)
+                out.extend(range(int(a), int(b) + 1))
+            elif part.strip():
+                out.append(int(part))
+    except ValueError:
+        raise StampError(f"--cases {text!r}: expected numbers like 1-8 or 1,3,5") from None
+    bad = [c for c in out if c not in PAPER]
+    if bad:
+        raise StampError(f"--cases: no paper case {bad[0]} (cases are 1-8)")
+    return out
+
+
+def machine() -> dict[str, Any]:
+    import os
+
+    return {"platform": platform.platform(), "python": platform.python_version(), "cpus": os.cpu_count()}
+
+
+def _trial(case: int, seed: int, randomize: float, kb: str | None, rules: str | None) -> dict[str, Any]:
+    from planner.runtime import RunOptions, run_command
+    from planner.scenario import find_case
+
+    sc = find_case(SCENARIOS, case)
+    opts = RunOptions(scene=sc.scene, context=sc.context, seed=seed, kb=kb, rules=rules, randomize=randomize)
+    try:
+        out = run_command(sc.command, opts)
+    except StampError as exc:  # an error is a failed trial, recorded with its reason
+        return {"case": case, "seed": seed, "success": False, "failure": str(exc), "timings": {}}
+    return {"case": case, "seed": seed, "success": bool(out["success"]), "failure": out.get("failure"),
+            "timings": out["timings"], "retries": out["retries"], "metrics": out.get("metrics", {})}
+
+
+def _summary(case: int, trials: list[dict[str, Any]]) -> dict[str, Any]:
+    row: dict[str, Any] = {"case": case, "trials": len(trials),
+                           "success_rate": sum(t["success"] for t in trials) / max(len(trials), 1)}
+    for m in MODULES:
+        values = [t["timings"][m] for t in trials if m in t.get("timings", {})]
+        row[f"{m}_s"] = statistics.median(values) if values else None
+        row[f"{m}_mean_s"] = statistics.fmean(values) if values else None
+    row["median_s"] = row["total_s"]
+    row["failures"] = sorted({t["failure"] for t in trials if not t["success"] and t.get("failure")})[:5]
+    return row
+
+
+def _fmt(v: float | None, unit_ms: bool = False) -> str:
+    if v is None:
+        return "-"
+    return f"{v * 1000:.1f} ms" if unit_ms else f"{v:.2f} s"
+
+
+def table_markdown(rows: Iterable[dict[str, Any]]) -> str:
+    lines = ["| case | success (paper) | reasoning (paper) | task planning (paper) | motion planning (paper) | robot movement, sim (paper) | total (paper) |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        p = PAPER[r["case"]]
+        lines.append(
+            f"| {r['case']} | {r['success_rate'] * 100:.0f}% ({p[0] * 100:.0f}%) | {_fmt(r['knowledge_reasoning_s'], True)} ({p[1]:.2f} s)"
+            f" | {_fmt(r['task_planning_s'], True)} ({p[2]:.2f} s) | {_fmt(r['motion_planning_s'])} ({p[3]:.2f} s)"
+            f" | {_fmt(r['robot_movement_s'])} ({p[4]:.2f} s) | {_fmt(r['total_s'])} ({p[5]:.2f} s) |"
+        )
+    return "\n".join(lines) + "\n\nMedians over the trials; the paper's figures (CoppeliaSim, means of 50 trials) in brackets.\n"
+
+
+def target_lines(rows: Iterable[dict[str, Any]]) -> list[str]:
+    out = []
+    for r in rows:
+        misses = []
+        if r["success_rate"] < 1.0:
+            misses.append(f"success {r['success_rate'] * 100:.0f}% < 100%")
+        for m, bound in TARGETS.items():
+            v = r.get(f"{m}_s")
+            if v is None or v > bound:
+                misses.append(f"{m} {_fmt(v, m != 'motion_planning')} > {bound if m == 'motion_planning' else bound * 1000:g}{' s' if m == 'motion_planning' else ' ms'}")
+        mv = r.get("robot_movement_s")
+        if mv is None or mv > PAPER[r["case"]][4]:
+            misses.append(f"robot movement {_fmt(mv)} > paper {PAPER[r['case']][4]} s")
+        out.append(f"case {r['case']}: " + ("all targets met" if not misses else "MISSES " + "; ".join(misses)))
+    return out
+
+
+def save_chart(rows: list[dict[str, Any]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    mods = ("knowledge_reasoning", "task_planning", "motion_planning", "robot_movement")
+    fig, axes = plt.subplots(1, len(mods), figsize=(16, 4), sharey=False)
+    cases = [r["case"] for r in rows]
+    for ax, (k, m) in zip(axes, enumerate(mods)):
+        ours = [max(r.get(f"{m}_s") or 1e-5, 1e-5) for r in rows]
+        paper = [PAPER[c][k + 1] for c in cases]
+        xs = range(len(cases))
+        ax.bar([x - 0.2 for x in xs], ours, width=0.4, label="stamp (median)")
+        ax.bar([x + 0.2 for x in xs], paper, width=0.4, label="paper (mean)")
+        ax.set_yscale("log")
+        ax.set_xticks(list(xs), [str(c) for c in cases])
+        ax.set_xlabel("case")
+        ax.set_title(m.replace("_", " ") + (" (sim s)" if m == "robot_movement" else " (s)"))
+    axes[0].legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def bench_cases(args: argparse.Namespace) -> int:
+    cases = parse_cases(args.cases)
+    if args.trials < 1 or args.jobs < 1:
+        raise StampError("--trials and --jobs must be at least 1")
+    jobs = [(c, seed) for c in cases for seed in range(args.trials)]
+    results: dict[int, list[dict[str, Any]]] = {c: [] for c in cases}
+    t0 = time.perf_counter()
+    try:
+        from tqdm import tqdm
+    except ImportError:  # the progress bar is a nicety
+        tqdm = None
+    bar = tqdm(total=len(jobs), desc="trials", unit="run") if tqdm else None
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        futures = [pool.submit(_trial, c, s, args.randomize, args.kb, args.rules) for c, s in jobs]
+        for fut in as_completed(futures):
+            r = fut.result()
+            results[r["case"]].append(r)
+            if bar:
+                bar.update(1)
+    if bar:
+        bar.close()
+    rows = [_summary(c, sorted(results[c], key=lambda t: t["seed"])) for c in cases]
+    wall = time.perf_counter() - t0
+    md = table_markdown(rows)
+    print(md)
+    for line in target_lines(rows):
+        print(line)
+    print(f"wall time {wall:.1f} s for {len(jobs)} trials with {args.jobs} job(s)")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "table2.md").write_text(md)
+    with (out / "table2.csv").open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["case", "trials", "success_rate"] + [f"{m}_s" for m in MODULES] + [f"paper_{m}" for m in ("success",) + MODULES])
+        for r in rows:
+            w.writerow([r["case"], r["trials"], r["success_rate"]] + [r[f"{m}_s"] for m in MODULES] + list(PAPER[r["case"]]))
+    save_chart(rows, out / "table2.png")
+    data = {"kind": "cases", "machine": machine(), "trials": args.trials, "jobs": args.jobs, "randomize": args.randomize,
+            "wall_s": wall, "per_case": rows, "targets": target_lines(rows),
+            "paper": {str(c): dict(zip(("success_rate",) + tuple(f"{m}_s" for m in MODULES), PAPER[c])) for c in cases}}
+    (out / "table2.json").write_text(json.dumps(data, indent=2))
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(data, indent=2))
+    print(f"wrote {out}/table2.md, table2.csv, table2.png, table2.json")
+    return 0

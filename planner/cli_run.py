@@ -1,0 +1,144 @@
+"""``stamp run``, ``stamp scenario``, ``stamp bench cases`` and ``stamp bench faults``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any, Mapping
+
+from planner.scenario import check_expectations, load_scenario
+from reasoner.errors import StampError
+
+
+def _write_json(path: str | None, data: Mapping[str, Any]) -> None:
+    if path:
+        p = Path(path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(json.dumps(data, indent=2, default=str) + "\n")
+
+
+def _print_transition(tr: Any) -> None:
+    detail = f"  {tr.detail}" if tr.detail else ""
+    print(f"[{tr.t * 1000:8.1f} ms] {tr.state:<18}{detail}", flush=True)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from planner.runtime import RunOptions, run_command
+
+    options = RunOptions(
+        scene=args.scene,
+        context=tuple(args.context or ()),
+        seed=args.seed,
+        kb=args.kb,
+        rules=args.rules,
+        gif=args.gif,
+        gui=args.gui,
+        randomize=args.randomize,
+        max_retries=args.max_retries,
+    )
+    outcome = run_command(args.cmd, options, trace=None if args.quiet else _print_transition)
+    _write_json(args.json, outcome)
+    t = outcome["timings"]
+    print(
+        f"{'SUCCESS' if outcome['success'] else 'FAILED'}: {outcome['command']!r} on {outcome['scene']}"
+        f" — reasoning {t.get('knowledge_reasoning', 0) * 1000:.1f} ms, task planning {t.get('task_planning', 0) * 1000:.1f} ms,"
+        f" motion planning {t.get('motion_planning', 0):.2f} s, robot movement {t.get('robot_movement', 0):.1f} s (simulated),"
+        f" total {t.get('total', 0):.2f} s, retries {outcome['retries']}"
+    )
+    if outcome.get("metrics"):
+        print("metrics: " + ", ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in outcome["metrics"].items()))
+    if not outcome["success"]:
+        print(f"reason: {outcome['failure']}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def run_scenario_file(path: str, seed: int | None = None, *, kb: str | None = None, rules: str | None = None) -> dict[str, Any]:
+    """Run one scenario file (one seed) and check it: ``{"name", "seed", "passed", "problems", "outcome"}``."""
+    from planner.runtime import RunOptions, plan_command, run_command
+
+    sc = load_scenario(path)
+    seeds = [seed] if seed is not None else list(sc.seeds)
+    results = []
+    for s in seeds:
+        options = RunOptions(scene=sc.scene, context=sc.context, seed=s, kb=kb, rules=rules,
+                             faults=dict(sc.faults), randomize=float(sc.options.get("randomize", 0.0)),
+                             max_retries=int(sc.options.get("max_retries", 3)))
+        try:
+            outcome = plan_command(sc.command, options) if sc.layer == "symbolic" else run_command(sc.command, options)
+        except StampError as exc:
+            outcome = {"status": type(exc).__name__, "message": str(exc), "success": False}
+        problems = check_expectations(sc.expect, outcome)
+        results.append({"name": sc.name, "seed": s, "passed": not problems, "problems": problems, "outcome": outcome})
+    return {"name": sc.name, "passed": all(r["passed"] for r in results), "runs": results}
+
+
+def _cmd_scenario(args: argparse.Namespace) -> int:
+    rows = []
+    for path in args.files:
+        for trial in range(args.trials):
+            sc = load_scenario(path)
+            seeds = list(sc.seeds) if args.trials == 1 else [sc.seeds[0] + trial]
+            for s in seeds:
+                res = run_scenario_file(path, s, kb=args.kb, rules=args.rules)
+                rows.extend(res["runs"])
+    width = max([len(r["name"]) for r in rows] + [8])
+    print(f"{'scenario':<{width}}  seed  result  notes")
+    for r in rows:
+        note = "; ".join(r["problems"])[:160]
+        print(f"{r['name']:<{width}}  {r['seed']:>4}  {'pass' if r['passed'] else 'FAIL':<6}  {note}")
+    passed = sum(r["passed"] for r in rows)
+    print(f"{passed} passed, {len(rows) - passed} failed")
+    _write_json(args.json, {"scenarios": [{k: v for k, v in r.items() if k != "outcome"} | {"timings": r["outcome"].get("timings", {})} for r in rows],
+                            "passed": passed, "failed": len(rows) - passed})
+    return 0 if passed == len(rows) else 1
+
+
+def _cmd_bench_cases(args: argparse.Namespace) -> int:
+    from planner.bench_cases import bench_cases
+
+    return bench_cases(args)
+
+
+def _cmd_bench_faults(args: argparse.Namespace) -> int:
+    from planner.bench_faults import bench_faults
+
+    return bench_faults(args)
+
+
+def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
+    p = sub.add_parser("run", parents=[common], help="carry out a request in the simulator (the main job)")
+    p.add_argument("cmd", metavar="CMD", help='the request, e.g. "Give me a cup"')
+    p.add_argument("--scene", default="cup_table", help="scene of kb/scenes (default: cup_table)")
+    p.add_argument("--context", action="append", metavar="ATOM", help="a situation fact (repeatable)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--randomize", type=float, default=0.0, help="seeded pose randomization scale (0 = scene poses)")
+    p.add_argument("--max-retries", type=int, default=3)
+    p.add_argument("--json", metavar="PATH")
+    p.add_argument("--gif", metavar="PATH")
+    p.add_argument("--gui", action="store_true", help="open PyBullet's window (needs a display)")
+    p.add_argument("--quiet", action="store_true", help="no per-transition trace")
+    p.set_defaults(handler=_cmd_run)
+
+    p = sub.add_parser("scenario", parents=[common], help="run scenario files and check their expectations")
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.add_argument("--trials", type=int, default=1, help="trials per file (seeds from the file's first seed on)")
+    p.add_argument("--json", metavar="PATH")
+    p.set_defaults(handler=_cmd_scenario)
+
+    p = bench_sub.add_parser("cases", parents=[common], help="the paper's Table 2: success and module times per case")
+    p.add_argument("--trials", type=int, default=50)
+    p.add_argument("--cases", default="1-8", help="e.g. 1-8 or 1,3,5")
+    p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--out", metavar="DIR", default="out/bench_cases")
+    p.add_argument("--json", metavar="PATH")
+    p.add_argument("--randomize", type=float, default=1.0, help="pose randomization scale of the trials")
+    p.set_defaults(handler=_cmd_bench_cases)
+
+    p = bench_sub.add_parser("faults", parents=[common], help="success per injected fault kind")
+    p.add_argument("--trials", type=int, default=50)
+    p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--json", metavar="PATH")
+    p.set_defaults(handler=_cmd_bench_faults)

@@ -1,0 +1,293 @@
+"""The running system: the real modules behind the state machine's ports, and ``stamp run``.
+
+``run_command`` builds the simulated world of a scene from the knowledge base, connects the
+knowledge manager, the task planner and the behavior manager to the :class:`SystemManager`
+through small adapters, runs the command and returns DESIGN.md's JSON object. ``plan_command``
+does the symbolic half (reasoning + task plan) on live percepts of the built scene.
+
+The knowledge manager is kept per (kb, rules) folder pair in the process, so a second command
+in the same process does not reload the ontology; each run builds its own PyBullet world.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+from planner.system import (
+    Beliefs,
+    ExecOutcome,
+    MotionOutcome,
+    PrimitiveAction,
+    SystemManager,
+    TaskPlanResult,
+    Transition,
+)
+from reasoner.errors import StampError
+
+_KM_CACHE: dict[tuple[str | None, str | None], Any] = {}
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """Everything a run depends on besides the command (so a trial is repeatable)."""
+
+    scene: str = "cup_table"
+    context: tuple[str, ...] = ()
+    seed: int = 0
+    kb: str | None = None
+    rules: str | None = None
+    gif: str | None = None
+    gui: bool = False
+    randomize: float = 0.0  # scale of the seeded pose randomization (1.0 = a few cm and degrees)
+    max_retries: int = 3
+    noise: float = 0.0  # perception noise scale
+    faults: Mapping[str, Any] = field(default_factory=dict)
+
+
+def knowledge_manager(kb: str | None = None, rules: str | None = None) -> Any:
+    """The process's knowledge manager for these folders (ontology loaded once per scene)."""
+    from reasoner.knowledge import KnowledgeManager
+
+    key = (kb, rules)
+    if key not in _KM_CACHE:
+        _KM_CACHE[key] = KnowledgeManager(kb, rules)
+    return _KM_CACHE[key]
+
+
+def situation_overrides(km: Any, scene: str, context: Sequence[str], rules: str | None) -> list[tuple[str, str, str]]:
+    """``world(Individual, Property, Value)`` atoms of rules/situation.lp: how stated situation facts
+    change the scene the simulator builds (a person holding a hand out, a door left open, ...)."""
+    from reasoner.paths import rules_dir
+    from reasoner.solver import Session
+
+    path = rules_dir(rules) / "situation.lp"
+    if not path.is_file() or not context:
+        return []
+    s = Session([path], args=["--warn=none"])
+    s.add_facts([c.strip().rstrip(".") for c in context])
+    s.ground()
+    out = []
+    for sym in s.solve_or_raise(shown=True).symbols:
+        if sym.match("world", 3):
+            a, p, v = sym.arguments
+            out.append((str(a), str(p), v.string if v.type.name == "String" else str(v)))
+    return out
+
+
+def build_world(km: Any, options: RunOptions) -> Any:
+    """The PyBullet world of ``options.scene``, built from the knowledge base (and the stated situation)."""
+    from rdflib import Literal, Namespace
+
+    from reasoner.scene import scene_description
+    from sim.types import SceneSpec
+    from sim.world import World
+
+    graph = km.scene(options.scene).kb.graph
+    overrides = situation_overrides(km, options.scene, options.context, options.rules)
+    if overrides:
+        stamp = Namespace("https://w3id.org/stamp/onto#")
+        g = type(graph)()
+        for t in graph:
+            g.add(t)
+        for ind, prop, value in overrides:
+            g.remove((stamp[ind], stamp[prop], None))
+            g.add((stamp[ind], stamp[prop], Literal(value)))
+        graph = g
+    spec = SceneSpec.from_dict(scene_description(graph, options.scene))
+    return World(spec, seed=options.seed, randomize=options.randomize, gui=options.gui)
+
+
+def observable_predicates(rules: str | None) -> frozenset[str]:
+    """The predicates perception can confirm: those ``states.lp`` shows."""
+    from reasoner.paths import rules_dir
+
+    text = (rules_dir(rules) / "states.lp").read_text(encoding="utf-8")
+    return frozenset(re.findall(r"#show\s+([a-z][A-Za-z0-9_]*)\s*/\s*\d+", text))
+
+
+# --------------------------------------------------------------------------- adapters -----------
+class KnowledgePort:
+    """The knowledge manager for one command."""
+
+    def __init__(self, km: Any, command: str, scene: str, context: Sequence[str]) -> None:
+        self.km, self.command, self.scene, self.context = km, command, scene, list(context)
+
+    def infer(self, percepts: Sequence[str]) -> Beliefs:
+        inf = self.km.infer(self.command, self.scene, percepts, self.context)
+        return Beliefs(inf.states, inf.goal, inf.constraints, inf.timings.get("knowledge_reasoning", 0.0), inf)
+
+    def bind(self, beliefs: Beliefs, plan: TaskPlanResult) -> Sequence[str]:
+        bound = self.km.constraints_for_plan(beliefs.raw, list(plan.compound))
+        return [f"bound({b.step + 1},{b.action},{b.key},{b.value})" for b in bound]
+
+
+class PlannerPort:
+    """The task planner and DecodePlan."""
+
+    def __init__(self, rules: str | None) -> None:
+        from planner.task import TaskPlanner
+
+        self.rules = rules
+        self.planner = TaskPlanner(rules)
+
+    def plan(self, beliefs: Beliefs) -> TaskPlanResult:
+        inf = beliefs.raw
+        t0 = time.perf_counter()
+        res = self.planner.plan(list(inf.states), list(inf.goal), [*inf.facts, *inf.suitable, *inf.context])
+        dt = time.perf_counter() - t0
+        if not res.solved or res.plan is None:
+            return TaskPlanResult(False, (), dt, res.reason, res)
+        return TaskPlanResult(True, tuple(res.plan.as_strings()), dt, "", res)
+
+    def decode(self, beliefs: Beliefs, plan: TaskPlanResult, bound: Sequence[str]) -> Sequence[PrimitiveAction]:
+        from planner.decompose import decompose
+
+        steps = decompose(plan.raw.plan, [*beliefs.constraints, *bound], self.rules)
+        return [
+            PrimitiveAction(p.name, tuple(p.args), p.behavior, tuple(p.constraints),
+                            pre=tuple(getattr(p, "pre", ())), pre_not=tuple(getattr(p, "npre", ())),
+                            add=tuple(getattr(p, "add", ())), delete=tuple(getattr(p, "delete", ())),
+                            compound=p.compound)
+            for p in steps
+        ]
+
+
+class RobotPort:
+    """Perception, the behavior manager and the simulated robot."""
+
+    def __init__(self, world: Any, options: RunOptions, injector: Any = None) -> None:
+        from planner.motion.manager import BehaviorManager
+        from planner.motion.ompl_backend import PlanOptions
+
+        self.world = world
+        self.options = options
+        self.behaviors = BehaviorManager(world, PlanOptions(seed=options.seed))
+        self.injector = injector
+        self.metrics: dict[str, float] = {}
+        self._n = 0
+
+    def perceive(self) -> Sequence[str]:
+        self._n += 1
+        noise = self.options.noise or (self.injector.noise if self.injector else 0.0)
+        p = self.world.perceive(noise=noise, seed=self.options.seed * 1000 + self._n)
+        return [str(f) for f in p.facts]
+
+    def metric_values(self, action: PrimitiveAction, percepts: Sequence[str]) -> Mapping[str, Any]:
+        from planner.motion.manager import world_view
+        from planner.motion.message import build_message
+
+        msg = build_message(action.name, action.args, action.constraints, world_view(self.world), action.behavior)
+        return {"message": msg}
+
+    def plan_motion(self, action: PrimitiveAction, values: Mapping[str, Any]) -> MotionOutcome:
+        msg = values["message"]
+        res = self.behaviors.plan(msg, seed=self.options.seed)
+        return MotionOutcome(res.ok, res.planning_time, res.reason, res, msg.as_dict())
+
+    def execute(self, action: PrimitiveAction, motion: MotionOutcome) -> ExecOutcome:
+        from planner.metrics import measure
+
+        r = self.behaviors.execute(motion.plan)
+        m = measure(self.world, action.name, action.args, motion.message) if r.ok else {}
+        return ExecOutcome(r.ok, r.sim_time, r.message, m)
+
+    def between_actions(self, index: int, action: PrimitiveAction) -> None:
+        if self.injector is not None:
+            self.injector.before(index, action.name, action.args)
+
+
+# --------------------------------------------------------------------------- entry points -------
+def _outcome(command: str, options: RunOptions, rec: Any) -> dict[str, Any]:
+    return {
+        "command": command,
+        "scene": options.scene,
+        "context": list(options.context),
+        "seed": options.seed,
+        "goal": list(rec.goal),
+        "states": list(rec.states),
+        "constraints": list(rec.constraints),
+        "bound_constraints": list(rec.bound),
+        "compound_plan": list(rec.compound_plan),
+        "primitive_plan": [
+            {"action": p.atom, "name": p.name, "args": list(p.args), "behavior": p.behavior,
+             "constraints": [{"key": k, "value": v} for k, v in p.constraints], "compound": p.compound}
+            for p in rec.primitive_plan
+        ],
+        "executed": list(rec.executed),
+        "final_states": list(rec.final_states),
+        "transitions": [t.as_dict() for t in rec.transitions],
+        "retries": rec.retries,
+        "replans": rec.replans,
+        "success": rec.success,
+        "status": rec.status,
+        "failure": rec.failure,
+        "message": rec.failure or "",
+        "timings": dict(rec.timings),
+        "metrics": dict(rec.metrics),
+    }
+
+
+def run_command(command: str, options: RunOptions = RunOptions(), trace: Callable[[Transition], None] | None = None) -> dict[str, Any]:
+    """Carry out ``command`` in the simulated scene; DESIGN.md's JSON object for ``stamp run``.
+
+    Bad input (unknown words, a bad context atom, a missing scene, broken rules) raises a
+    StampError before the world is built; everything after that ends in Standby with a reason.
+    """
+    km = knowledge_manager(options.kb, options.rules)
+    km.parse_command(command)  # unknown words: a clear error before anything is built
+    km.check_context(list(options.context))
+    if options.scene not in km.scenes():
+        raise StampError(f"no scene {options.scene!r}; the scenes are: {', '.join(km.scenes())}")
+    t0 = time.perf_counter()
+    world = build_world(km, options)
+    try:
+        injector = None
+        if options.faults:
+            from sim.faults import FaultInjector
+
+            injector = FaultInjector(world, dict(options.faults), options.seed)
+        if options.gif:
+            world.start_recording()
+        robot = RobotPort(world, options, injector)
+        machine = SystemManager(
+            KnowledgePort(km, command, options.scene, options.context),
+            PlannerPort(options.rules),
+            robot,
+            observable=observable_predicates(options.rules),
+            max_retries=options.max_retries,
+            trace=trace,
+        )
+        rec = machine.run()
+        out = _outcome(command, options, rec)
+        out["timings"]["total"] = time.perf_counter() - t0
+        if options.gif:
+            Path(options.gif).parent.mkdir(parents=True, exist_ok=True)
+            world.save_gif(options.gif)
+            out["gif"] = options.gif
+        return out
+    finally:
+        world.close()
+
+
+def live_percepts(options: RunOptions) -> list[str]:
+    """Percepts of the freshly built scene (what the robot sees before it moves)."""
+    km = knowledge_manager(options.kb, options.rules)
+    world = build_world(km, options)
+    try:
+        return [str(f) for f in world.perceive(noise=options.noise, seed=options.seed).facts]
+    finally:
+        world.close()
+
+
+def plan_command(command: str, options: RunOptions = RunOptions()) -> dict[str, Any]:
+    """Reasoning and task planning on live percepts (``stamp plan``), with a ``status`` key."""
+    from planner.cli_task import plan_command as plan_on
+
+    out = plan_on(command, options.scene, options.context, percepts=lambda scene: live_percepts(options),
+                  kb=options.kb, rules=options.rules)
+    out["status"] = "ok" if out["compound_plan"] or out.get("messages") == ["the goal holds already"] else out["status"]
+    return out
