@@ -17,7 +17,7 @@ from sim import bullet
 from sim.errors import SimError
 from sim.types import BodySpec, Part
 
-HOLLOW_SEGMENTS = 14  # wall boxes of a hollow cylinder (enough that 6 mm particles cannot slip between)
+HOLLOW_SEGMENTS = 12  # wall boxes of a hollow cylinder (enough that 6 mm particles cannot slip between)
 
 Prim = tuple[int, tuple[float, ...], tuple[float, float, float], tuple[float, float, float, float]]  # geom, dims, pos, quat
 
@@ -64,29 +64,40 @@ def primitives(part: Part) -> list[Prim]:
     return out
 
 
-def _shape_arrays(c: Any, parts: Sequence[Part], frame: tuple[tuple[float, ...], tuple[float, ...]]) -> tuple[int, int, float]:
-    """Compound collision and visual shapes of parts, expressed in ``frame`` (object frame -> link frame); and their volume."""
+MAX_SHAPES = 16  # PyBullet's limit of shapes in one compound (more crashes it): extra ones go to fixed links
+
+Colored = tuple[Prim, tuple[float, float, float, float]]
+
+
+def _colored(parts: Sequence[Part], frame: tuple[tuple[float, ...], tuple[float, ...]]) -> list[Colored]:
+    """The primitives of parts with their colours, expressed in ``frame`` (object frame -> link frame)."""
     inv_p, inv_q = bullet.invert(*frame)
-    kinds, dims, poss, orns, colors = [], [], [], [], []
-    volume = 0.0
+    out: list[Colored] = []
     for part in parts:
         for geom, d, p, q in primitives(part):
             lp, lq = bullet.multiply(inv_p, inv_q, p, q)
-            kinds.append(geom)
-            dims.append(d)
-            poss.append(lp)
-            orns.append(lq)
-            colors.append(part.rgba)
-            volume += _volume(geom, d)
-    col_kw = dict(shapeTypes=kinds, collisionFramePositions=poss, collisionFrameOrientations=orns,
-                  halfExtents=[d if g == bullet.GEOM_BOX else (0, 0, 0) for g, d in zip(kinds, dims)],
-                  radii=[d[0] if g != bullet.GEOM_BOX else 0.0 for g, d in zip(kinds, dims)],
-                  lengths=[d[1] if g == bullet.GEOM_CYLINDER else 0.0 for g, d in zip(kinds, dims)])
-    col = c.createCollisionShapeArray(**col_kw)
+            out.append(((geom, d, lp, lq), part.rgba))  # type: ignore[arg-type]
+    return out
+
+
+def _shape_arrays(c: Any, prims: Sequence[Colored]) -> tuple[int, int]:
+    """One compound collision shape and one visual shape of at most MAX_SHAPES primitives."""
+    kinds = [g for (g, _, _, _), _ in prims]
+    dims = [d for (_, d, _, _), _ in prims]
+    poss = [p for (_, _, p, _), _ in prims]
+    orns = [q for (_, _, _, q), _ in prims]
+    half = [d if g == bullet.GEOM_BOX else (0, 0, 0) for g, d in zip(kinds, dims)]
+    radii = [d[0] if g != bullet.GEOM_BOX else 0.0 for g, d in zip(kinds, dims)]
+    lengths = [d[1] if g == bullet.GEOM_CYLINDER else 0.0 for g, d in zip(kinds, dims)]
+    col = c.createCollisionShapeArray(shapeTypes=kinds, collisionFramePositions=poss, collisionFrameOrientations=orns,
+                                      halfExtents=half, radii=radii, lengths=lengths)
     vis = c.createVisualShapeArray(shapeTypes=kinds, visualFramePositions=poss, visualFrameOrientations=orns,
-                                   halfExtents=col_kw["halfExtents"], radii=col_kw["radii"], lengths=col_kw["lengths"],
-                                   rgbaColors=colors)
-    return col, vis, volume
+                                   halfExtents=half, radii=radii, lengths=lengths, rgbaColors=[rgba for _, rgba in prims])
+    return col, vis
+
+
+def _chunks(prims: list[Colored]) -> list[list[Colored]]:
+    return [prims[i : i + MAX_SHAPES] for i in range(0, len(prims), MAX_SHAPES)] or [[]]
 
 
 def _volume(geom: int, d: Sequence[float]) -> float:
@@ -108,67 +119,87 @@ class Built:
     revolute: dict[str, int] = field(default_factory=dict)  # jointed part name -> joint index
 
 
+def _ordered(spec: BodySpec, fixed: Sequence[Part], jointed: Sequence[Part]) -> list[Part]:
+    """Jointed parts in an order where each parent comes first."""
+    known = {p.name for p in fixed}
+    ordered: list[Part] = []
+    pending = list(jointed)
+    while pending:
+        ready = [p for p in pending if p.joint is not None and (not p.joint.parent or p.joint.parent in known)]
+        if not ready:
+            raise SimError(f"{spec.name}: joint parents {sorted({p.joint.parent for p in pending if p.joint})} name no part of it")
+        for p in ready:
+            ordered.append(p)
+            known.add(p.name)
+            pending.remove(p)
+    return ordered
+
+
 def build(c: Any, spec: BodySpec, pose: tuple[tuple[float, ...], tuple[float, ...]], link_mass: float = 2.0) -> Built:
     """Create the multibody of a scene object at ``pose`` (position, quaternion) in the world."""
     if not spec.parts:
         raise SimError(f"{spec.name}: no shape parts (give its class stamp:hasShapePart in kb/geometry.ttl)")
     fixed = [p for p in spec.parts if p.joint is None]
-    jointed = [p for p in spec.parts if p.joint is not None]
-    ident = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
     if not fixed:
         raise SimError(f"{spec.name}: every part has a joint; one part must be the body's base")
-    col, vis, _ = _shape_arrays(c, fixed, ident)
+    ident = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
     built = Built(-1, spec, {p.name: -1 for p in fixed})
-    # links in an order where each parent comes first
-    ordered: list[Part] = []
-    pending = list(jointed)
-    while pending:
-        progress = False
-        for p in list(pending):
-            parent = p.joint.parent if p.joint else ""
-            if not parent or parent in built.link_of_part or any(o.name == parent for o in ordered):
-                ordered.append(p)
-                pending.remove(p)
-                progress = True
-        if not progress:
-            raise SimError(f"{spec.name}: joint parents {[p.joint.parent for p in pending if p.joint]} name no part")
-    link_cols, link_vis, parents, jtypes, axes, lpos, lorn = [], [], [], [], [], [], []
+    base_chunks = _chunks(_colored(fixed, ident))
+    col, vis = _shape_arrays(c, base_chunks[0])
+    links: list[dict[str, Any]] = []  # pybullet link k+1 = links[k]
+
+    def add_link(shapes: list[Colored], parent: int, rel: Any, jtype: int, axis: Any, mass: float) -> int:
+        lc, lv = _shape_arrays(c, shapes)
+        links.append(dict(col=lc, vis=lv, parent=parent, pos=rel[0], orn=rel[1], type=jtype, axis=axis, mass=mass))
+        return len(links) - 1
+
+    total_volume = sum(_volume(g, d) for chunk in base_chunks for (g, d, _, _), _ in chunk) or 1.0
+    share = [sum(_volume(g, d) for (g, d, _, _), _ in chunk) / total_volume for chunk in base_chunks]
+    for k, chunk in enumerate(base_chunks[1:], start=1):  # overflow of the base: rigidly attached links
+        add_link(chunk, 0, ident, bullet.JOINT_FIXED, (0, 0, 1), spec.mass * share[k])
     frames: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {p.name: ident for p in fixed}
-    for k, p in enumerate(ordered):
-        j = p.joint
-        assert j is not None
-        origin = j.origin if any(j.origin) else p.pose.xyz
-        frame = (tuple(origin), (0.0, 0.0, 0.0, 1.0))
-        frames[p.name] = frame
-        built.link_of_part[p.name] = k
-        built.joint_frame[k] = frame
-        lc, lv, _ = _shape_arrays(c, [p], frame)
-        link_cols.append(lc)
-        link_vis.append(lv)
-        parent_name = j.parent or fixed[0].name
-        parent_frame = frames[parent_name]
-        parents.append(built.link_of_part[parent_name] + 1)  # pybullet: 0 = base, k+1 = link k
-        rel_p, rel_q = bullet.multiply(*bullet.invert(*parent_frame), frame[0], frame[1])
-        lpos.append(rel_p)
-        lorn.append(rel_q)
-        revolute = any(abs(a) > 1e-9 for a in j.axis)
-        jtypes.append(bullet.JOINT_REVOLUTE if revolute else bullet.JOINT_FIXED)
-        axes.append(tuple(j.axis) if revolute else (0, 0, 1))
-        if revolute:
-            built.revolute[p.name] = k
+    jointed = [p for p in spec.parts if p.joint is not None]
+    _ordered(spec, fixed, jointed)  # validates the parents
+
+    def visit(parent_names: set[str], parent_link: int) -> None:
+        # depth first, as PyBullet orders a multibody's links: the indices given here stay valid
+        for p in jointed:
+            j = p.joint
+            assert j is not None
+            if (j.parent or fixed[0].name) not in parent_names:
+                continue
+            origin = j.origin if any(j.origin) else p.pose.xyz
+            frame = (tuple(origin), (0.0, 0.0, 0.0, 1.0))
+            frames[p.name] = frame
+            rel = bullet.multiply(*bullet.invert(*frames[j.parent or fixed[0].name]), frame[0], frame[1])
+            revolute = any(abs(a) > 1e-9 for a in j.axis)
+            chunks = _chunks(_colored([p], frame))
+            k = add_link(chunks[0], parent_link + 1, rel, bullet.JOINT_REVOLUTE if revolute else bullet.JOINT_FIXED,
+                         tuple(j.axis) if revolute else (0, 0, 1), link_mass)
+            built.link_of_part[p.name] = k
+            built.joint_frame[k] = frame
+            if revolute:
+                built.revolute[p.name] = k
+            for extra in chunks[1:]:
+                add_link(extra, k + 1, ident, bullet.JOINT_FIXED, (0, 0, 1), 0.01)
+            visit({p.name}, k)
+
+    visit({p.name for p in fixed}, -1)
     com = _centre(fixed)
+    n = len(links)
     body = c.createMultiBody(
-        baseMass=spec.mass, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+        baseMass=spec.mass * share[0], baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
         basePosition=pose[0], baseOrientation=pose[1], baseInertialFramePosition=com if spec.mass > 0 else (0, 0, 0),
-        linkMasses=[link_mass] * len(ordered), linkCollisionShapeIndices=link_cols, linkVisualShapeIndices=link_vis,
-        linkPositions=lpos, linkOrientations=lorn, linkInertialFramePositions=[(0, 0, 0)] * len(ordered),
-        linkInertialFrameOrientations=[(0, 0, 0, 1)] * len(ordered), linkParentIndices=parents,
-        linkJointTypes=jtypes, linkJointAxis=axes)
+        linkMasses=[lk["mass"] for lk in links], linkCollisionShapeIndices=[lk["col"] for lk in links],
+        linkVisualShapeIndices=[lk["vis"] for lk in links], linkPositions=[lk["pos"] for lk in links],
+        linkOrientations=[lk["orn"] for lk in links], linkInertialFramePositions=[(0, 0, 0)] * n,
+        linkInertialFrameOrientations=[(0, 0, 0, 1)] * n, linkParentIndices=[lk["parent"] for lk in links],
+        linkJointTypes=[lk["type"] for lk in links], linkJointAxis=[lk["axis"] for lk in links])
     built.id = body
-    for link in range(-1, len(ordered)):
+    for link in range(-1, n):
         c.changeDynamics(body, link, lateralFriction=spec.friction, spinningFriction=0.001, rollingFriction=0.0001)
     for name, k in built.revolute.items():
-        part = next(p for p in ordered if p.name == name)
+        part = next(p for p in spec.parts if p.name == name)
         c.resetJointState(body, k, part.joint.initial if part.joint else 0.0)
     return built
 

@@ -29,32 +29,39 @@ def fill(c: Any, world: "World", spec: BodySpec, n: int) -> list[int]:
         raise SimError(f"{spec.name} has liquid particles but no contain affordance to hold them")
     fp, fq = world.part_frame(spec.name, box.part)
     bp, bq = bullet.multiply(fp, fq, box.pose.xyz, bullet.quat_from_rpy(box.pose.rpy))
-    sx, sy, sz = (s / 2 - PARTICLE_RADIUS - 0.002 for s in box.size)
-    if min(sx, sy) < 0:
+    half = [s / 2 for s in box.size]
+    radius = min(half[0], half[1]) - PARTICLE_RADIUS - 0.001  # inside the inscribed circle: fits round and square cups
+    if radius < 0:
         raise SimError(f"{spec.name}: contain box {box.name} is too small for {2 * PARTICLE_RADIUS:.3f} m particles")
-    # grid points of one layer that fit in the inscribed ellipse (works for round and square cups alike)
-    nx, ny = int(2 * sx // SPACING) + 1, int(2 * sy // SPACING) + 1
-    layer = []
-    for i in range(nx):
-        for j in range(ny):
-            x = -sx + i * SPACING if nx > 1 else 0.0
-            y = -sy + j * SPACING if ny > 1 else 0.0
-            if (x / max(sx, 1e-6)) ** 2 + (y / max(sy, 1e-6)) ** 2 <= 1.0 + 1e-9:
-                layer.append((x, y))
-    if not layer:
-        layer = [(0.0, 0.0)]
+    layer = _layer(radius)
+    layers = -(-n // len(layer))
+    bottom = -half[2] + PARTICLE_RADIUS + 0.002
+    if bottom + (layers - 1) * SPACING > half[2] - PARTICLE_RADIUS:
+        raise SimError(f"{spec.name}: {n} particles do not fit in {box.name} ({len(layer)} a layer, {layers} layers)")
     col = c.createCollisionShape(bullet.GEOM_SPHERE, radius=PARTICLE_RADIUS)
     vis = c.createVisualShape(bullet.GEOM_SPHERE, radius=PARTICLE_RADIUS, rgbaColor=_colour(spec))
     ids = []
     for k in range(n):
         x, y = layer[k % len(layer)]
-        z = -sz + (k // len(layer)) * SPACING
+        z = bottom + (k // len(layer)) * SPACING
         p, _ = bullet.multiply(bp, bq, (x, y, z), (0, 0, 0, 1))
-        pid = c.createMultiBody(PARTICLE_MASS, col, vis, basePosition=p)
+        pid = c.createMultiBody(PARTICLE_MASS, col, vis, basePosition=p, useMaximalCoordinates=True)  # rigid bodies: ~10x faster than multibodies
         c.changeDynamics(pid, -1, lateralFriction=0.05, spinningFriction=0.0, rollingFriction=0.0, restitution=0.0,
                          linearDamping=0.1, angularDamping=0.1)
         ids.append(pid)
     return ids
+
+
+def _layer(radius: float) -> list[tuple[float, float]]:
+    """Grid points of one layer within ``radius``: the centred or the half-step-offset grid, whichever holds more."""
+    best: list[tuple[float, float]] = []
+    for offset in (0.0, SPACING / 2):
+        m = int(radius // SPACING) + 1
+        pts = [(offset + i * SPACING, offset + j * SPACING) for i in range(-m, m + 1) for j in range(-m, m + 1)]
+        pts = [(x, y) for x, y in pts if x * x + y * y <= radius * radius + 1e-12]
+        if len(pts) > len(best):
+            best = pts
+    return best or [(0.0, 0.0)]
 
 
 def _colour(spec: BodySpec) -> tuple[float, float, float, float]:

@@ -1,6 +1,6 @@
 """Pictures of the world: PNG snapshots and GIF recordings through PyBullet's software renderer (no display).
 
-The default camera looks from behind and above the robot's right shoulder at the middle of the
+The default camera looks from the front left of the robot, over the table, at the middle of the
 scene's bodies, so the robot, the table and the person are in the picture.
 """
 
@@ -40,7 +40,7 @@ def default_camera(world: "World") -> Camera:
     xs, ys = [p[0] for p in pts], [p[1] for p in pts]
     target = ((min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2, 0.7)
     extent = max(max(xs) - min(xs), max(ys) - min(ys), 1.0)
-    return Camera(target=target, distance=1.1 * extent + 1.0, yaw=-55.0, pitch=-32.0)
+    return Camera(target=target, distance=1.1 * extent + 1.0, yaw=125.0, pitch=-30.0)
 
 
 def snapshot(world: "World", path: str | None = None, camera: Camera | None = None, size: tuple[int, int] = (640, 480)) -> Any:

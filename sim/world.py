@@ -45,7 +45,7 @@ class World:
         self.scene = scene
         self.client = bullet.connect(gui)
         self.client.setTimeStep(TIME_STEP)
-        self.client.setPhysicsEngineParameter(numSolverIterations=60)
+        self.client.setPhysicsEngineParameter(numSolverIterations=30)
         plane = self.client.createCollisionShape(bullet.GEOM_BOX, halfExtents=(15, 15, 0.05))
         plane_vis = self.client.createVisualShape(bullet.GEOM_BOX, halfExtents=(15, 15, 0.05), rgbaColor=(0.86, 0.84, 0.80, 1))
         self.floor_id = self.client.createMultiBody(0, plane, plane_vis, basePosition=(0, 0, -0.05))
