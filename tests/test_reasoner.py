@@ -1,0 +1,163 @@
+"""Knowledge reasoning: Table 1's goals and constraints for the eight case files, states from
+percepts, goal failure, constraint binding, `why`, and edits of copied rule folders."""
+
+from __future__ import annotations
+
+import shutil
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from reasoner.errors import CommandError, FactError, GoalError, RuleError
+from reasoner.knowledge import KnowledgeManager, explain, read_facts
+from reasoner.paths import rules_dir
+
+HERE = Path(__file__).parent
+FIXTURES = HERE / "fixtures" / "percepts"
+CASES = sorted((HERE / "scenarios").glob("case[1-8]_*.toml"))
+
+
+def percepts(name: str) -> list[str]:
+    return read_facts(FIXTURES / f"{name}.lp")
+
+
+@pytest.fixture(scope="module")
+def km() -> KnowledgeManager:
+    return KnowledgeManager()
+
+
+def copied_rules(tmp_path: Path) -> Path:
+    dst = tmp_path / "rules"
+    shutil.copytree(rules_dir(), dst)
+    return dst
+
+
+def test_eight_case_files() -> None:
+    assert [tomllib.loads(p.read_text())["case"] for p in CASES] == list(range(1, 9))
+
+
+@pytest.mark.parametrize("path", CASES, ids=[p.stem for p in CASES])
+def test_case_goal_and_constraints(km: KnowledgeManager, path: Path) -> None:
+    case = tomllib.loads(path.read_text(encoding="utf-8"))
+    inf = km.infer(case["command"], case["scene"], percepts(case["scene"]), case["context"])
+    assert sorted(inf.goal) == sorted(case["expect"]["goal"])
+    assert sorted(inf.constraints) == sorted(case["expect"]["constraints"])
+
+
+def test_second_inference_does_not_reload(km: KnowledgeManager) -> None:
+    km.infer("Give me a juice", "drinks_table", percepts("drinks_table"))
+    loaded = km.scene("drinks_table")
+    inf = km.infer("Give me a coffee", "drinks_table", percepts("drinks_table"))
+    assert km.scene("drinks_table") is loaded
+    assert inf.timings["knowledge_reasoning"] < loaded.kb.load_s * 10  # sanity: no ontology load inside
+    assert "suitable(obj_coffee,obj_mug)" in inf.suitable
+
+
+def test_states_from_percepts(km: KnowledgeManager) -> None:
+    s = set(km.infer_states("drinks_table", percepts("drinks_table")).states)
+    assert {"openedHand(left_hand)", "emptyHand(right_hand)", "inCont(obj_coffee,obj_coffee)",
+            "on(obj_glass,obj_table)", "inWorkspace(obj_coffee,right_hand)"} <= s
+    grasped = percepts("drinks_table") + ["contact(right_hand,f1,obj_coffee)", "contact(right_hand,f2,obj_coffee)",
+                                          "gripper(right_hand,30)"]
+    grasped.remove("gripper(right_hand,85)")
+    s = set(km.infer_states("drinks_table", grasped).states)
+    assert "graspedBy(right_hand,obj_coffee)" in s and "emptyHand(right_hand)" not in s
+    assert "openedHand(right_hand)" not in s
+
+
+def test_poured_drink_is_in_some_cup(km: KnowledgeManager) -> None:
+    p = [f for f in percepts("drinks_table") if not f.startswith("particles(obj_coffee")]
+    p += ["particles(obj_coffee,obj_mug,40)", "particles(obj_coffee,obj_coffee,20)"]
+    s = set(km.infer_states("drinks_table", p).states)
+    assert {"inContGeneric(obj_mug,obj_coffee)", "inContGeneric(obj_cup,obj_coffee)"} <= s
+
+
+def test_obstruct_only_once_the_door_is_open(km: KnowledgeManager) -> None:
+    closed = set(km.infer_states("kitchen_fridge", percepts("kitchen_fridge")).states)
+    assert {"closed(obj_fridge)", "in(obj_milk,obj_fridge)", "in(obj_juice,obj_fridge)"} <= closed
+    assert not any(s.startswith("obstruct(") for s in closed)
+    opened = set(km.infer_states("kitchen_fridge", percepts("kitchen_fridge_open")).states)
+    assert {"opened(obj_fridge)", "obstruct(obj_juice,obj_milk)", "inWorkspace(obj_juice,right_hand)"} <= opened
+    assert "obstruct(obj_milk,obj_juice)" not in opened and "reachable(obj_milk)" not in opened
+
+
+def test_extended_hand_seen_in_percepts(km: KnowledgeManager) -> None:
+    p = [f for f in percepts("cup_table") if not f.startswith("person_hand(obj_human,right")]
+    p.append("person_hand(obj_human,right,480,-350,1250)")  # held out toward the table
+    inf = km.infer("Give me a cup", "cup_table", p)
+    assert "handExtended(obj_human,right)" in inf.states
+    assert inf.constraints == ("constraint(transfer_object,goal_position,person_hand)",)
+
+
+def test_same_command_other_situation(km: KnowledgeManager) -> None:
+    # Respect and an extended hand together: both arms, into the hand.
+    inf = km.infer("Give me a cup", "cup_table", percepts("cup_table"), ["respectful(obj_human)", "extendedHand(obj_human,left)"])
+    assert set(inf.constraints) == {"constraint(transfer_object,robot_group,dual_arm)",
+                                   "constraint(transfer_object,goal_position,person_hand)"}
+
+
+def test_request_matching_nothing_is_a_goal_error(km: KnowledgeManager) -> None:
+    with pytest.raises(GoalError, match="nothing in scene 'drinks_table' is a tea") as err:
+        km.infer("Give me a tea", "drinks_table", percepts("drinks_table"))
+    assert err.value.exit_status == 1
+    with pytest.raises(GoalError, match="is a cup"):
+        km.infer("Give me a cup", "kitchen_fridge", percepts("kitchen_fridge"))
+
+
+def test_bad_inputs(km: KnowledgeManager) -> None:
+    with pytest.raises(CommandError, match="unknown word 'unicorn'"):
+        km.infer("Give me a unicorn", "cup_table", [])
+    with pytest.raises(CommandError, match="empty command"):
+        km.infer("", "cup_table", [])
+    with pytest.raises(FactError, match=r"context fact 'extendedHand\(obj_human,'"):
+        km.infer("Give me a cup", "cup_table", [], ["extendedHand(obj_human,"])
+    with pytest.raises(FactError, match="percept"):
+        km.infer("Give me a cup", "cup_table", ["pose(obj_cup,1,2"])
+
+
+def test_constraints_bound_to_plan_steps(km: KnowledgeManager) -> None:
+    inf = km.infer("Give me a cup", "cup_table", percepts("cup_table"))
+    cup = inf.targets[0].split(",")[1].rstrip(")")
+    plan = [f"hold_object(right_hand,{cup})", "hold_object(left_hand,obj_table)", f"occurs(deliver_object(right_hand,{cup},obj_human),2)",
+            f"transfer_object(right_hand,{cup},obj_human)"]
+    bound = km.constraints_for_plan(inf, plan)
+    assert [(b.step, b.atom()) for b in bound] == [
+        (0, "constraint(hold_object,affordance,wrap)"), (3, "constraint(transfer_object,affordance,grasp)")]
+
+
+def test_why_glass(km: KnowledgeManager) -> None:
+    inf = km.infer("I'd like some juice", "drinks_table", percepts("drinks_table"))
+    text = explain(km, "constraint(pour_object,target_object,obj_glass)", inf).format()
+    assert "social.lp:" in text and "pour_target(obj_juice,obj_glass)" in text and "Hot into a mug, cold into a glass" in text
+    text = explain(km, "suitable(obj_juice,obj_glass)", inf).format()
+    assert "suits(cold_drink,glass)  [ontology]" in text and "request" not in text.splitlines()[0]
+    assert "given fact (ontology)" in explain(km, "isa(obj_glass,glass)", inf).format()
+    assert "does not hold" in explain(km, "obstruct(obj_juice,obj_milk)", inf).format()
+
+
+def test_rule_edit_changes_the_answer(tmp_path: Path) -> None:
+    rules = copied_rules(tmp_path)
+    social = rules / "social.lp"
+    # A researcher decides cold drinks are served in the mug too.
+    social.write_text(social.read_text() + "\nsuitable(D, obj_mug) :- goal(inContGeneric(_, D)), isa(D, cold_drink).\n")
+    km = KnowledgeManager(rules_dir=rules)
+    inf = km.infer("Give me a juice", "drinks_table", percepts("drinks_table"))
+    assert "suitable(obj_juice,obj_mug)" in inf.suitable
+
+
+def test_syntax_error_unsat_and_missing_file(tmp_path: Path) -> None:
+    rules = copied_rules(tmp_path)
+    goals = rules / "goals.lp"
+    original = goals.read_text()
+    goals.write_text(original + "\ngoal(oops :- .\n")
+    line = len((original + "\n").splitlines()) + 1
+    with pytest.raises(RuleError, match=rf"goals\.lp:{line}:\d+: error: syntax error"):
+        KnowledgeManager(rules_dir=rules)
+    goals.write_text(original + "\n:- goal(graspedBy(_, _)).\n")
+    with pytest.raises(RuleError, match="unsatisfiable") as err:
+        KnowledgeManager(rules_dir=rules).infer("Give me a cup", "cup_table", percepts("cup_table"))
+    assert "goals.lp" in str(err.value) and "social.lp" in str(err.value)
+    (rules / "social.lp").unlink()
+    with pytest.raises(RuleError, match=r"missing in .*: social\.lp"):
+        KnowledgeManager(rules_dir=rules)
