@@ -1,0 +1,106 @@
+"""``stamp bench planning``: task planning per case (median of N) and scaling against pyperplan.
+
+Per case: the knowledge manager's states and goal for each case file (inferred once), planned N
+times.  Scaling: generated kitchens (10/50/100/200 objects, obstacle chains of depth 0..5),
+stamp and pyperplan (its ground STRIPS export, greedy best-first with h_FF, in a subprocess with
+a timeout) side by side in the same run.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import platform
+import statistics
+import time
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from planner import pddl
+from planner.kitchen_gen import kitchen
+from planner.task import plan
+
+_REPO = Path(__file__).resolve().parent.parent
+SIZES = (10, 50, 100, 200)
+DEPTHS = (0, 1, 2, 3, 4, 5)
+
+
+def _external(domain: str, problem: str, q: Any) -> None:
+    t0 = time.perf_counter()
+    sol = pddl.solve_with_pyperplan(Path(domain), Path(problem), "gbf")
+    q.put((time.perf_counter() - t0, None if sol is None else len(pddl.library_steps(sol))))
+
+
+def external_plan(init: list[str], goal: list[str], facts: list[str], out: Path, timeout: float) -> tuple[float | None, int | None]:
+    """Seconds and plan length of pyperplan on the exported files (export time included)."""
+    t0 = time.perf_counter()
+    d, p = pddl.write(out, init, goal, facts)
+    export_s = time.perf_counter() - t0
+    q: Any = mp.Queue()
+    proc = mp.Process(target=_external, args=(str(d), str(p), q))
+    proc.start()
+    proc.join(timeout)
+    if proc.is_alive():
+        proc.terminate()
+        proc.join()
+        return None, None
+    secs, length = q.get()
+    return export_s + secs, length
+
+
+def per_case(trials: int, rules: str | None) -> list[dict[str, Any]]:
+    from planner.cli_task import _planning_inputs, fixture_percepts
+    from reasoner.knowledge import KnowledgeManager
+
+    km = KnowledgeManager(None, rules)
+    rows = []
+    for f in sorted((_REPO / "tests" / "scenarios").glob("case*.toml")):
+        case = tomllib.loads(f.read_text())
+        inf = km.infer(case["command"], case["scene"], fixture_percepts(case["scene"]), case.get("context", []))
+        init, goal, facts = _planning_inputs(inf)
+        times, length, status = [], 0, ""
+        for _ in range(trials):
+            r = plan(init, goal, facts, rules)
+            times.append(r.stats["total_s"])
+            length, status = (len(r.plan) if r.plan else 0), r.status.value
+        rows.append({"case": case.get("case"), "trials": trials, "median_s": statistics.median(times),
+                     "plan_length": length, "status": status})
+        print(f"case {case.get('case')}: {status:<24} length {length:2}  median {statistics.median(times) * 1000:7.1f} ms")
+    return rows
+
+
+def scaling(trials: int, rules: str | None, timeout: float) -> list[dict[str, Any]]:
+    rows = []
+    out = Path("/tmp") / "stamp_bench_pddl"
+    for n in SIZES:
+        for d in DEPTHS:
+            p = kitchen(n, d, seed=0)
+            times, length = [], None
+            for _ in range(trials):
+                r = plan(list(p.init), list(p.goal), list(p.facts), rules)
+                times.append(r.stats["total_s"])
+                length = len(r.plan) if r.plan else None
+            ext_s, ext_len = external_plan(list(p.init), list(p.goal), list(p.facts), out, timeout)
+            row = {"objects": n, "depth": d, "stamp_s": statistics.median(times), "external_s": ext_s,
+                   "stamp_len": length, "external_len": ext_len,
+                   "ratio": (statistics.median(times) / ext_s) if ext_s else None}
+            rows.append(row)
+            ext = f"{ext_s:7.3f} s" if ext_s is not None else "timeout"
+            print(f"{n:4} objects depth {d}: stamp {row['stamp_s']:7.3f} s (len {length})   pyperplan {ext} (len {ext_len})")
+    return rows
+
+
+def run_bench(trials: int = 50, json_path: str | None = None, rules: str | None = None, timeout: float = 20.0) -> dict[str, Any]:
+    """Run both parts, print the figures, write the JSON of DESIGN.md."""
+    result = {
+        "kind": "planning",
+        "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": mp.cpu_count()},
+        "external": "pyperplan (gbf, hff) on the ground STRIPS export",
+        "per_case": per_case(trials, rules),
+        "scaling": scaling(3, rules, timeout),
+    }
+    if json_path:
+        Path(json_path).parent.mkdir(parents=True, exist_ok=True)
+        Path(json_path).write_text(json.dumps(result, indent=2))
+    return result
