@@ -72,8 +72,8 @@ def _collision_parent(parents: dict[int, int], has_col: dict[int, bool], link: i
 def self_collision_pairs(client: Any, robot: int, moving: frozenset[int]) -> tuple[tuple[int, int], ...]:
     """Link pairs to test for self-collision: at least one moving, not adjacent, both with shapes.
 
-    Adjacent means joined by one joint, counting through shape-less links, since a parent and its
-    child touch at the joint by construction. Pairs already touching in the current (home) state
+    Adjacent means joined by one or two joints, counting through shape-less links, since a parent
+    and its child touch at the joint by construction (and two limbs at a sharply bent elbow). Pairs already touching in the current (home) state
     are left out too: the model asserts no self-contact there, so such contact is the model's
     design (finger pads on a palm), not a collision.
     """
@@ -82,9 +82,12 @@ def self_collision_pairs(client: Any, robot: int, moving: frozenset[int]) -> tup
     has_col = {link: _has_collision(client, robot, link) for link in links}
     col_links = [link for link in links if has_col[link]]
     adjacent = set()
-    for link in col_links:
+    for link in col_links:  # parent and grandparent: an elbow's two limbs meet when it bends far
         p = _collision_parent(parents, has_col, link)
         adjacent.add((min(link, p), max(link, p)))
+        if p != -1:
+            g = _collision_parent(parents, has_col, p)
+            adjacent.add((min(link, g), max(link, g)))
     pairs = []
     for i, a in enumerate(col_links):
         for b in col_links[i + 1 :]:

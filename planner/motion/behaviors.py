@@ -25,7 +25,8 @@ from sim.types import ARM_JOINTS, WAIST_JOINTS
 
 PREGRASP_M = 0.10  # the final approach: a straight 10 cm along the tool axis
 LIFT_M = 0.07
-HAND_CLEARANCE = 0.05  # the object's grasp point above the person's palm
+HAND_CLEARANCE = 0.055
+HAND_APPROACH = 0.06  # the last straight stretch down onto the person's palm  # the object's grasp point above the person's palm
 ARM_SPEED = 0.6  # fraction of the joint velocity limits used for free motions
 SLOW = 0.25  # ... and for contact motions (final approach, tilt, door arc)
 
@@ -51,22 +52,29 @@ def _pose_of(m: np.ndarray, p: np.ndarray) -> tuple[tuple[float, ...], tuple[flo
 
 def _reach_goal(ctx: Ctx, rec: Recorder, hand: str, cands: Sequence[tuple[np.ndarray, np.ndarray]], valid, names: tuple[str, ...],
                 start: tuple[float, ...]) -> tuple[tuple[float, ...], tuple[float, ...]] | str:
-    """First candidate tool pose (matrix, position) with IK and a planned path: (goal q, path) or a reason."""
+    """First candidate tool pose (matrix, position) with IK and a planned path: (goal q, path) or a reason.
+
+    IK runs in two passes: a quick one from the start posture over every candidate, then the full
+    seeded one; an unreachable candidate costs little in the first pass.
+    """
     reason = NO_IK
-    for m, p in cands:
-        rec.candidates += 1
-        q = ctx.ik(hand, p, quat_from_matrix(m), seeds=[start[-6:]], use_waist=len(names) > 6)
-        if q is None:
-            continue
-        with valid.preserved():
-            free = valid(q)
-        if not free:
-            reason = GOAL_COLLISION
-            continue
-        res = plan_path(ctx, rec, names, valid, start, [q], len(rec.queries))
-        if res.ok:
-            return q, res.path  # type: ignore[return-value]
-        reason = res.reason or NO_PATH
+    for quick in (True, False):
+        for m, p in cands:
+            rec.candidates += 1
+            q = ctx.ik(hand, p, quat_from_matrix(m), seeds=[start[-6:]], use_waist=len(names) > 6, quick=quick)
+            if q is None:
+                continue
+            with valid.preserved():
+                free = valid(q)
+            if not free:
+                reason = GOAL_COLLISION
+                continue
+            res = plan_path(ctx, rec, names, valid, start, [q], len(rec.queries))
+            if res.ok:
+                return q, res.path  # type: ignore[return-value]
+            reason = res.reason or NO_PATH
+        if reason != NO_IK:
+            break  # reachable candidates exist; the full pass would find the same ones
     return reason
 
 
@@ -154,24 +162,26 @@ def lift(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, names: tuple[
     return path if check_segments(v, path) else None
 
 
-def _handover_point(msg: BehaviorMessage, ctx: Ctx, hand: str) -> np.ndarray | None:
-    """Where to offer the object: the person's extended hand, or in front of the robot towards the person."""
-    from sim.types import BASE_JOINTS
-
+def _handover_points(msg: BehaviorMessage, ctx: Ctx, hand: str, dual: bool = False) -> list[np.ndarray]:
+    """Where to offer the object: above the person's extended hand, or held out from the shoulder towards the person."""
     goal = msg.goal_position
     if goal is None:
-        return None
+        return []
     g = np.asarray(goal.xyz, float)
     if msg.goal_name == "person_hand":
-        return g + np.array([0.0, 0.0, HAND_CLEARANCE])  # just above the open palm
-    bx, by, _ = ctx.joint_positions(BASE_JOINTS)
-    d = g[:2] - np.array([bx, by])
+        return [g + np.array([0.0, 0.0, HAND_CLEARANCE]), g + np.array([0.0, 0.0, HAND_CLEARANCE + 0.01])]
+    s = np.asarray(ctx.shoulder(hand), float)
+    if dual:  # both hands work in front of the chest, between the shoulders
+        s = 0.5 * (s + np.asarray(ctx.shoulder("right_hand" if hand == "left_hand" else "left_hand"), float))
+    d = g[:2] - s[:2]
     dist = float(np.linalg.norm(d))
     u = d / max(dist, 1e-9)
-    reach = min(0.5, max(dist - 0.4, 0.3))  # towards the person, stopping short of them
-    side = 0.08 if hand == "left_hand" else -0.08  # a little to the carrying arm's side
-    p = np.array([bx, by]) + u * reach + np.array([-u[1], u[0]]) * side
-    return np.array([p[0], p[1], 0.98])
+    out = []
+    for r in (0.36, 0.44, 0.28):
+        r = min(r, dist - 0.3)  # stay out of the person's body
+        for z in (0.98, 0.9, 1.06):
+            out.append(np.array([s[0] + u[0] * r, s[1] + u[1] * r, z]))
+    return out
 
 
 def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
@@ -181,38 +191,39 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
     if not held or msg.target_object is None:
         return rec.fail(NOT_HELD)
     obj = msg.target_object
-    point = _handover_point(msg, ctx, hand)
-    if point is None:
+    points = _handover_points(msg, ctx, hand, msg.robot_group.startswith("dual"))
+    if not points:
         return rec.fail("no goal position")
-    person = np.asarray(msg.goal_position.xyz if msg.goal_position else point)
+    person = np.asarray(msg.goal_position.xyz)  # type: ignore[union-attr]
     tp, tq = ctx.tool_pose(hand)
     m_tool = matrix_from_quat(tq)
     obj_c = np.asarray(obj.pose.xyz)
-    delta0 = 0.0
     aff = obj.affordance(msg.target_affordance) if msg.target_affordance else None
     if msg.target_affordance and aff is None:
         return rec.fail(f"{obj.name} has no {msg.target_affordance} affordance")
-    if aff is not None:  # turn so the part faces the person
-        delta0 = wrap_angle(yaw_of(person - point) - yaw_of(np.asarray(aff.pose.xyz) - obj_c))
-    # the turn: within 15 degrees when a part must face the person (the test allows 20), freer otherwise
-    offsets = _ordered([math.radians(d) for d in ((-15, -8, 0, 8, 15) if aff is not None else (-30, -15, 0, 15, 30))], baseline)
-    if msg.goal_name == "person_hand":
-        shifts = [(0.0, 0.0, 0.0), (0.0, 0.0, 0.02)]
-    else:
-        shifts = [(0.0, 0.0, 0.0), (0.0, 0.0, -0.08), (-0.06, 0.0, 0.0), (0.0, 0.06, 0.0), (0.0, -0.06, 0.0)]
-        shifts = shifts if baseline else sorted(shifts, key=lambda s: sum(abs(v) for v in s))
-    rel = np.asarray(tp) - obj_c  # tool offset from the object's centre (rotates with the object)
+    rel = np.asarray(tp) - obj_c  # tool offset from the object's frame (rotates with the object)
     cands = []
-    for sh in shifts:
-        for off in offsets:
-            r = rot_z(delta0 + off)
-            cands.append((r @ m_tool, point + np.asarray(sh) + r @ rel))
+    for point in points:
+        if aff is not None:  # turn so the part faces the person; within 15 degrees (the social check allows 20)
+            part = wrap_angle(yaw_of(person - point) - yaw_of(np.asarray(aff.pose.xyz) - obj_c))
+            turns = [part + math.radians(d) for d in (0, -8, 8, -15, 15)]
+        else:  # hold it out pointing at the person, or as it is held now
+            ahead = wrap_angle(yaw_of(person - point) - yaw_of(m_tool[:, 2]))
+            turns = [ahead, ahead / 2, 0.0, ahead + 0.3, ahead - 0.3]
+        for t in turns:
+            r = rot_z(t)
+            cands.append((r @ m_tool, point + r @ rel))
+    if baseline:
+        cands.sort(key=lambda c: tuple(c[1]))
     names = arm_joints(hand)
     lifted = lift(ctx, rec, msg, hand, names, held)
     if lifted is None:
         return rec.fail("cannot lift the object off its support")
     steps = [timed(ctx, names, lifted, ctx.velocity(names), slow=SLOW)]
     q_up = lifted[-1]
+    into_hand = msg.goal_name == "person_hand"
+    if into_hand:  # plan to just above the hand, then lower the object onto the palm
+        cands = [(m, p + np.array([0.0, 0.0, HAND_APPROACH])) for m, p in cands]
     if msg.robot_group.startswith("dual"):
         return _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps)
     valid = ctx.validity(names, held=[held])
@@ -220,14 +231,23 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
     if isinstance(got, str):
         return rec.fail(got)
     steps.append(timed(ctx, names, got[1], ctx.velocity(names), slow=ARM_SPEED))
-    return rec.done(steps, goal=tuple(float(v) for v in point), turn=float(delta0), joints=names)
+    if into_hand:
+        pose = ctx.tool_pose_at(hand, names, got[0])
+        low = ((pose[0][0], pose[0][1], pose[0][2] - HAND_APPROACH), pose[1])
+        down = cartesian_path(ctx, hand, names, got[0], pose, low, n=3)
+        touching = ctx.validity(names, held=[held], ignore=[msg.goal_object] if msg.goal_object else [])
+        if down is None or not check_segments(touching, down):
+            return rec.fail(GOAL_COLLISION if down is not None else NO_IK)
+        steps.append(timed(ctx, names, down, ctx.velocity(names), slow=SLOW))
+        got = (down[-1], got[1])
+    return rec.done(steps, goal=tuple(float(v) for v in ctx.tool_pose_at(hand, names, got[0])[0]), joints=names)
 
 
 def _support_poses(centre: np.ndarray, far: np.ndarray, half: float, other: str) -> list[tuple[np.ndarray, np.ndarray]]:
     """Where the second hand steadies the object: around its far side, facing it, from that hand's side first."""
     out = []
     toward = 1.0 if other == "left_hand" else -1.0  # turn the far direction towards the supporting arm
-    for ang in (1.2, 0.9, 1.5, 0.6, 0.3, 0.0):
+    for ang in (1.2, 0.9, 1.5, 0.6):
         for pitch in (0.0, math.radians(25)):
             d = rot_z(toward * ang) @ far
             for down in (True, False):
@@ -255,7 +275,7 @@ def _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps) -> Moti
         far[2] = 0.0
         far /= max(np.linalg.norm(far), 1e-9)
         for p2, m2 in _support_poses(p, far, half, other):
-            q2 = ctx.ik(other, p2, quat_from_matrix(m2), seeds=[q_other])
+            q2 = ctx.ik(other, p2, quat_from_matrix(m2), seeds=[q_other], quick=True)
             if q2 is None:
                 continue
             goal = tuple(q1) + tuple(q2)

@@ -68,8 +68,12 @@ def world_view(world: Any) -> WorldView:
                 fp, fq = world.part_frame(name, part.name)
                 hp = c.multiplyTransforms(fp, fq, part.pose.xyz, (0, 0, 0, 1))[0]
                 person_hands.setdefault(name, {})[part.side] = tuple(hp)  # type: ignore[assignment]
-        if b.spec.extends_hand:
-            extended[name] = b.spec.extends_hand
+        for part, j in b.revolute.items():  # an arm held out: its joint nearer the upper (extended) limit
+            spec = next(p for p in b.spec.parts if p.name == part)
+            if spec.side and spec.joint is not None:
+                mid = 0.5 * (spec.joint.lower + spec.joint.upper)
+                if c.getJointState(b.id, j)[0] > mid + 1e-6 and spec.joint.upper > spec.joint.initial:
+                    extended[name] = spec.side
         objects[name] = ObjectMsg(name, Pose6D(tuple(pos), _rpy(orn)), (tuple(lo), tuple(hi)), tuple(affs),  # type: ignore[arg-type]
                                   static=b.spec.mass == 0.0, hinge=hinge, door_angle=angle)  # type: ignore[arg-type]
     tools = {h: Pose6D(tuple(world.tool_pose(h)[0]), _rpy(world.tool_pose(h)[1])) for h in TOOL_LINKS}  # type: ignore[arg-type]
@@ -102,7 +106,7 @@ class SimContext:
         return tuple(home.get(n, 0.0) for n in names)
 
     def ik(self, hand: str, pos: Sequence[float], orn: Sequence[float] | None, seeds: Sequence[Sequence[float]] = (),
-           use_waist: bool = False) -> Config | None:
+           use_waist: bool = False, quick: bool = False) -> Config | None:
         """Arm (and waist) values reaching a tool pose within 1 cm and 10 degrees, or None.
 
         Like ``sim.robot.Robot.ik`` (damped least squares, other joints frozen, answers verified by
@@ -121,7 +125,7 @@ class SimContext:
         saved = r.joint_positions(movable)
         link = r.tool_link(hand)
         tries = [*[tuple(s)[-len(chain):] for s in seeds if len(s) >= len(chain)], r.joint_positions(chain),
-                 *r._builtin_seeds(chain)[:IK_SPREAD]]
+                 *([] if quick else r._builtin_seeds(chain)[:IK_SPREAD])]
         try:
             for seed in tries:
                 r.set_joint_positions(chain, seed)

@@ -82,6 +82,7 @@ class BehaviorMessage:
     current_position: Pose6D | None  # end-effector (or base) pose now
     goal_position: Pose6D | None  # where the motion should end (None: the behavior derives it)
     goal_name: str = ""  # what the goal is: a person, person_hand, an object, a place
+    goal_object: str = ""  # the individual the goal belongs to (the person whose hand it is)
     target_object: ObjectMsg | None = None
     target_affordance: str = ""  # the affordance kind a constraint names (wrap, grasp, ...)
     destination: ObjectMsg | None = None  # a second object: container to pour/put into, support
@@ -101,7 +102,7 @@ class BehaviorMessage:
             "action": self.action, "behavior": self.behavior, "robot_group": self.robot_group, "hand": self.hand,
             "current_position": None if self.current_position is None else self.current_position.xyz,
             "goal_position": None if self.goal_position is None else self.goal_position.xyz,
-            "goal_name": self.goal_name, "target_object": obj(self.target_object),
+            "goal_name": self.goal_name, "goal_object": self.goal_object, "target_object": obj(self.target_object),
             "target_affordance": self.target_affordance, "destination": obj(self.destination),
             "held_object": self.held_object, "static_objects": [o.name for o in self.static_objects],
             "dynamic_objects": [o.name for o in self.dynamic_objects],
@@ -191,8 +192,10 @@ def build_message(
     held = world_view.holding.get(hand or "", "")
     if primitive_name.startswith("transfer") and held and target is not None and target.name != held:
         target = objs.get(held, target)  # what is carried is what the hand holds
+    goal_object = person
     if goal_name == "person_hand":
         p = person or next(iter(world_view.extended), "")
+        goal_object = p
         side = world_view.extended.get(p)
         if side and p in world_view.person_hands and side in world_view.person_hands[p]:
             goal = Pose6D(tuple(world_view.person_hands[p][side]))  # type: ignore[arg-type]
@@ -200,6 +203,7 @@ def build_message(
         goal = objs[person].pose
     elif primitive_name.startswith("transfer") and destination is not None:
         goal_name, goal = goal_name or destination.name, destination.pose  # carry it to that one
+        goal_object = destination.name
     group = "base" if base_move else _group_for(hand, dual)
     current = world_view.tools.get(hand or "") if group != "base" else Pose6D((world_view.base[0], world_view.base[1], 0.0), (0.0, 0.0, world_view.base[2]))
     acted = {o.name for o in (target, destination) if o is not None}
@@ -213,6 +217,7 @@ def build_message(
         current_position=current,
         goal_position=goal,
         goal_name=goal_name,
+        goal_object=goal_object,
         target_object=target,
         target_affordance=affordance,
         destination=destination,
