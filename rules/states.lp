@@ -46,8 +46,11 @@ graspedBy(P, O) :- person_hand(P, _, HX, HY, HZ), centre(O, X, Y, Z), thing(O), 
 graspedBy(P, O) :- graspedBy(P, T), isa(T, tray), belowOf(T, O), P != O.
 
 % --- where things are ----------------------------------------------------------------------
-visible(O) :- pose(O, _, _, _, _, _, _).
-visible(O) :- rpose(O, _, _, _, _).
+seen(O) :- pose(O, _, _, _, _, _, _).
+seen(O) :- rpose(O, _, _, _, _).
+% Perception may report what a closed door hides (a simulator knows); it is not visible then.
+visible(O) :- seen(O), not hidden(O).
+hidden(O) :- in(O, C), closed(C).
 % The centre of an object: of its bounds if seen, else its pose.
 centre(O, (X0+X1)/2, (Y0+Y1)/2, (Z0+Z1)/2) :- aabb(O, X0, Y0, Z0, X1, Y1, Z1).
 centre(O, X, Y, Z) :- pose(O, X, Y, Z, _, _, _), not aabb(O, _, _, _, _, _, _).
@@ -72,13 +75,13 @@ closed(C) :- door_angle(C, A), A <= door_closed_cdeg.
 in(O, C) :- thing(O), isa(C, container), O != C, centre(O, X, Y, Z),
             aabb(C, X0, Y0, Z0, X1, Y1, Z1), X0 < X, X < X1, Y0 < Y, Y < Y1, Z0 < Z, Z < Z1,
             not isa(C, cup).
-in(O, C) :- locatedIn(O, C), not visible(O).
+in(O, C) :- locatedIn(O, C), not seen(O).
 
 % on(O, S): O stands on S (its bottom just above S's top, its centre over S).
 on(O, S) :- thing(O), thing(S), O != S, aabb(O, _, _, OZ0, _, _, _), centre(O, X, Y, _),
             aabb(S, SX0, SY0, _, SX1, SY1, SZ1), SX0 < X, X < SX1, SY0 < Y, Y < SY1,
             OZ0 >= SZ1 - touch_mm, OZ0 <= SZ1 + touch_mm, not in(O, S).
-on(O, S) :- locatedOn(O, S), not visible(O).
+on(O, S) :- locatedOn(O, S), not seen(O).
 % belowOf(T, O): the tray T carries O (paper: belowOf(obj_tray, obj_milk)).
 belowOf(T, O) :- isa(T, tray), on(O, T).
 

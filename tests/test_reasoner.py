@@ -80,6 +80,12 @@ def test_obstruct_only_once_the_door_is_open(km: KnowledgeManager) -> None:
     opened = set(km.infer_states("kitchen_fridge", percepts("kitchen_fridge_open")).states)
     assert {"opened(obj_fridge)", "obstruct(obj_juice,obj_milk)", "inWorkspace(obj_juice,right_hand)"} <= opened
     assert "obstruct(obj_milk,obj_juice)" not in opened and "reachable(obj_milk)" not in opened
+    # A simulator may report poses behind the closed door: still no obstruct, and not visible.
+    inside = [f for f in percepts("kitchen_fridge_open") if f.startswith(("pose(obj_juice", "pose(obj_milk", "rpose(obj_juice",
+                                                                          "rpose(obj_milk", "aabb(obj_juice", "aabb(obj_milk"))]
+    seen_closed = set(km.infer_states("kitchen_fridge", percepts("kitchen_fridge") + inside).states)
+    assert "in(obj_milk,obj_fridge)" in seen_closed and "visible(obj_milk)" not in seen_closed
+    assert not any(s.startswith("obstruct(") for s in seen_closed)
 
 
 def test_extended_hand_seen_in_percepts(km: KnowledgeManager) -> None:

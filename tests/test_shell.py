@@ -78,6 +78,14 @@ def test_listing_commands(shell: tuple[KnowledgeShell, io.StringIO]) -> None:
     assert "obj_coffee" in sh.completedefault("obj_co", "facts obj_co", 6, 12)
 
 
+def test_cmdloop_reads_a_script(km: KnowledgeManager) -> None:
+    out = io.StringIO()
+    script = io.StringIO("classes hot_drink\nsparql SELECT ?x WHERE {\nindividuals cup\nquit\n")
+    KnowledgeShell(km, "drinks_table", fixture, stdin=script, stdout=out).cmdloop()
+    text = out.getvalue()
+    assert "coffee" in text and "tea" in text and "error: SPARQL syntax error" in text and "obj_glass" in text
+
+
 def test_context_and_reload_after_edit(km: KnowledgeManager, tmp_path: Path) -> None:
     rules = tmp_path / "rules"
     shutil.copytree(rules_dir(), rules)
