@@ -113,7 +113,7 @@ def _cmd_why(args: argparse.Namespace) -> int:
     km = _manager(args)
     scene = _default_scene(km, args.scene)
     inf = _inference(args, km, scene)
-    print(explain(km, args.atom, inf).format())
+    print(explain(km, args.atom, inf, args.depth).format())
     return 0
 
 
@@ -214,6 +214,8 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
         a = sub.add_parser(name, parents=[common], help=helptext)
         a.add_argument("atom", metavar="ATOM")
         a.add_argument("--command", dest="command_text", metavar="CMD", help="infer for this request first (goal, constraints)")
+        if name == "why":
+            a.add_argument("--depth", type=int, default=3, help="levels of derived atoms to explain (default 3)")
         _scene_args(a)
         a.set_defaults(handler=handler)
 

@@ -41,28 +41,33 @@ class Reason:
     """One rule instance that derives the atom, with the body atoms and where each came from."""
 
     rule: RuleInfo
-    because: tuple[tuple[str, str], ...]  # (atom, source: "ontology"/"percept"/"context"/"request"/"derived")
+    because: tuple[tuple[str, str], ...]  # (atom, source: "ontology"/"percept"/"context"/"command"/"derived")
+    deeper: tuple["Explanation", ...] = ()  # explanations of the derived body atoms (to the depth asked)
 
 
 @dataclass(frozen=True)
 class Explanation:
     atom: str
-    source: str  # "derived", "ontology", "percept", "context", "request" or "not in the model"
+    source: str  # "derived", "ontology", "percept", "context", "command" or "not in the model"
     reasons: tuple[Reason, ...]
 
-    def format(self) -> str:
-        """Readable text: each rule's place and comment, then the facts it used."""
+    def format(self, indent: int = 0, full_comment: bool = True) -> str:
+        """Readable text: each rule's place and comment, then the facts it used, then deeper reasons."""
+        pad = " " * indent
         if not self.reasons:
             if self.source == "not in the model":
-                return f"{self.atom} does not hold (no rule derives it from the current facts)"
-            return f"{self.atom} is a given fact ({self.source})"
-        out = [f"{self.atom} holds because:"]
+                return f"{pad}{self.atom} does not hold (no rule derives it from the current facts)"
+            return f"{pad}{self.atom} is a given fact ({self.source})"
+        out = [f"{pad}{self.atom} holds because:"]
         for r in self.reasons:
-            out.append(f"  {r.rule.file}:{r.rule.line}")
-            out.extend(f"    {c}" for c in r.rule.comment.splitlines())
-            out.extend(f"    | {t}" for t in r.rule.text.splitlines())
+            out.append(f"{pad}  {r.rule.file}:{r.rule.line}")
+            comment = r.rule.comment.splitlines()
+            out.extend(f"{pad}    {c}" for c in (comment if full_comment else comment[-1:]))
+            out.extend(f"{pad}    | {t}" for t in r.rule.text.splitlines())
             for atom, src in r.because:
-                out.append(f"      {atom}  [{src}]")
+                out.append(f"{pad}      {atom}  [{src}]")
+            for sub in r.deeper:
+                out.append(sub.format(indent + 6, full_comment=False))
         return "\n".join(out)
 
 
@@ -90,6 +95,14 @@ def _comment_above(lines: list[str], line: int) -> str:
     return "\n".join(reversed(out))
 
 
+def _shown_path(path: Path) -> str:
+    """The path relative to the working directory when it lies below it (shorter to read)."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
 def rules_of(files: Sequence[Path]) -> list[RuleInfo]:
     """Every normal rule (single atom head) of the files, with location and comment."""
     infos: list[RuleInfo] = []
@@ -109,7 +122,10 @@ def rules_of(files: Sequence[Path]) -> list[RuleInfo]:
             term = atom.symbol
             if term.ast_type != ast.ASTType.Function:
                 continue
-            st = _NameAnonymous()(st)
+            # Name the `_` of positive literals only: under `not` they must stay anonymous (safety).
+            namer = _NameAnonymous()
+            st = st.update(body=[namer(lit) if lit.ast_type == ast.ASTType.Literal and lit.sign == ast.Sign.NoSign else lit
+                                 for lit in st.body])
             positives = tuple(
                 str(lit.atom.symbol)
                 for lit in st.body
@@ -119,42 +135,51 @@ def rules_of(files: Sequence[Path]) -> list[RuleInfo]:
             begin, end = st.location.begin.line, st.location.end.line
             infos.append(
                 RuleInfo(
-                    str(path), begin, term.name, len(term.arguments), "\n".join(lines[begin - 1 : end]),
+                    _shown_path(path), begin, term.name, len(term.arguments), "\n".join(lines[begin - 1 : end]),
                     _comment_above(lines, begin), str(term), positives, ", ".join(str(b) for b in st.body),
                 )
             )
     return infos
 
 
-def probe_program(rules: Sequence[RuleInfo], name: str, arity: int) -> tuple[str, list[RuleInfo]]:
-    """The probe rules for the rules whose head is ``name/arity``."""
-    chosen = [r for r in rules if r.name == name and r.arity == arity]
+def probe_program(rules: Sequence[RuleInfo]) -> str:
+    """One probe rule per rule: ``__stamp_why(K, Head, (PositiveBody...)) :- Body.``"""
     lines = []
-    for k, r in enumerate(chosen):
+    for k, r in enumerate(rules):
         body_terms = "(" + ",".join(r.positives) + ("," if len(r.positives) == 1 else "") + ")" if r.positives else "()"
         lines.append(f"{_WHY}({k},{r.probe_head},{body_terms}) :- {r.body}.")
-    return "\n".join(lines) + f"\n#show {_WHY}/3.\n", chosen
+    return "\n".join(lines) + f"\n#show {_WHY}/3.\n"
 
 
-def explain_from_model(atom: str, model_atoms: set[str], chosen: list[RuleInfo], probes: Sequence[clingo.Symbol],
-                       sources: dict[str, str]) -> Explanation:
-    """Assemble an explanation from solved probe atoms."""
-    target = str(parse_fact(atom))
-    reasons = []
+def explain_from_model(atom: str, model_atoms: set[str], rules: list[RuleInfo], probes: Sequence[clingo.Symbol],
+                       sources: dict[str, str], depth: int = 1) -> Explanation:
+    """Assemble an explanation from solved probe atoms, following derived body atoms ``depth`` levels."""
+    index: dict[str, list[tuple[RuleInfo, tuple[str, ...]]]] = {}
     for sym in probes:
-        if sym.name != _WHY or str(sym.arguments[1]) != target:
-            continue
-        rule = chosen[sym.arguments[0].number]
-        body = tuple((str(b), sources.get(str(b), "derived")) for b in sym.arguments[2].arguments)
-        reasons.append(Reason(rule, body))
-    if target not in model_atoms:
-        source = "not in the model"
-    elif reasons:
-        source = "derived"
-    else:
-        source = sources.get(target, "derived")
-    uniq = {(r.rule.file, r.rule.line, r.because): r for r in reasons}
-    return Explanation(target, source, tuple(uniq[k] for k in sorted(uniq)))
+        if sym.name == _WHY and len(sym.arguments) == 3:
+            index.setdefault(str(sym.arguments[1]), []).append(
+                (rules[sym.arguments[0].number], tuple(str(b) for b in sym.arguments[2].arguments)))
+
+    def build(target: str, level: int, seen: frozenset[str]) -> Explanation:
+        found = {(r.file, r.line, body): (r, body) for r, body in index.get(target, [])}
+        reasons = []
+        for key in sorted(found):
+            rule, body = found[key]
+            because = tuple((b, sources.get(b, "derived")) for b in body)
+            deeper: tuple[Explanation, ...] = ()
+            if level < depth:
+                deeper = tuple(build(b, level + 1, seen | {target}) for b, src in because
+                               if src == "derived" and b not in seen and b != target and b in index)
+            reasons.append(Reason(rule, because, deeper))
+        if target not in model_atoms:
+            source = "not in the model"
+        elif reasons:
+            source = "derived"
+        else:
+            source = sources.get(target, "derived")
+        return Explanation(target, source, tuple(reasons))
+
+    return build(str(parse_fact(atom)), 1, frozenset())
 
 
 def check_ground(atom: str) -> str:

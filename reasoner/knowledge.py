@@ -300,11 +300,12 @@ def read_facts(path: str | Path) -> list[str]:
     return s.solve_or_raise(shown=False).atoms()
 
 
-def explain(km: KnowledgeManager, atom: str, inference: Inference | None = None) -> "Explanation":
+def explain(km: KnowledgeManager, atom: str, inference: Inference | None = None, depth: int = 3) -> "Explanation":
     """Why an atom holds in an inference: the rules (file:line, comment) and the facts they used.
 
     :param atom: a ground atom, e.g. ``constraint(pour_object,target_object,obj_glass)``
     :param inference: the inference to explain (default: the manager's last one)
+    :param depth: how many levels of derived atoms to explain in turn
     """
     from reasoner.explain import check_ground, explain_from_model, probe_program, rules_of
 
@@ -312,8 +313,8 @@ def explain(km: KnowledgeManager, atom: str, inference: Inference | None = None)
     inf = inference or km.last
     if inf is None:
         raise RuleError("nothing inferred yet: run a command first")
-    name, args = atoms.split_atom(target)
-    program, chosen = probe_program(rules_of(km.rule_files), name, len(args))
+    rules = rules_of(km.rule_files)
+    program = probe_program(rules)
     s = km._session(km.scene(inf.scene), inf.percepts, [*inf.requests, *inf.context])
     s.add(program)
     s.ground()
@@ -323,4 +324,4 @@ def explain(km: KnowledgeManager, atom: str, inference: Inference | None = None)
     sources.update({c: "context" for c in inf.context})
     sources.update({r: "command" for r in inf.requests})
     model_atoms = {str(x) for x in res.symbols}
-    return explain_from_model(target, model_atoms, chosen, res.symbols, sources)
+    return explain_from_model(target, model_atoms, rules, res.symbols, sources, depth)

@@ -148,10 +148,15 @@ class KnowledgeShell(cmd.Cmd):
         self.say(prefix_header())
 
     def do_why(self, arg: str) -> None:
-        """why ATOM: the rule (file:line, comment) and facts that give ATOM, e.g. `why constraint(pour_object,target_object,obj_glass)`."""
+        """why ATOM [DEPTH]: the rules (file:line, comment) and facts that give ATOM, following derived
+        atoms DEPTH levels (default 3), e.g. `why constraint(pour_object,target_object,obj_glass)`."""
+        words = arg.split()
+        depth = 3
+        if len(words) > 1 and words[-1].isdigit():
+            depth, arg = int(words[-1]), " ".join(words[:-1])
         if self.inference is None:
             self.inference = self.km.infer_states(self.scene, self.percepts, self.context)
-        self.say(explain(self.km, arg, self.inference).format())
+        self.say(explain(self.km, arg, self.inference, depth).format())
 
     def do_classes(self, arg: str) -> None:
         """classes [CLASS]: all classes, or the subclasses of CLASS (ASP names, e.g. `classes cup`)."""
