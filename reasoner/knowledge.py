@@ -281,6 +281,10 @@ class KnowledgeManager:
         res = self.solve(inference.scene, inference.percepts, facts)
         return atoms.bound_constraints(a for a in res.atoms() if a.startswith(atoms.BOUND + "("))
 
+    def explain(self, atom: str, inference: Inference | None = None, depth: int = 3) -> "Explanation":
+        """Why ``atom`` holds (see :func:`explain`): rules with file:line and comment, and their facts."""
+        return explain(self, atom, inference, depth)
+
     def model(self, inference: Inference | None = None) -> list[str]:
         """Every atom of an inference's model (inputs and derived), for queries and `why`."""
         inf = inference or self.last

@@ -11,7 +11,7 @@
 % answer is unique).  A drink goes into "some cup" (inContGeneric(obj_cup, D)) when the scene
 % has cups; otherwise the thing itself is handed to the person.
 
-#defined request/2. #defined requester/1. #defined posX/2. #defined posY/2. #defined subclass/2.
+#defined isa/2. #defined request/2. #defined requester/1. #defined posX/2. #defined posY/2. #defined subclass/2.
 #defined rpose/5. #defined pose/7. #defined base/3. #defined suits/2.
 
 % Things one can ask for: physical objects and drinks.

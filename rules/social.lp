@@ -15,7 +15,7 @@
 % they hold out a hand) -- never from a case number.
 
 #defined social_off/0. #defined respectful/1. #defined formal_serving/0. #defined plan/3.
-#defined handover_role/2. #defined used_for/2. #defined suits/2. #defined affordance/3.
+#defined isa/2. #defined handover_role/2. #defined used_for/2. #defined suits/2. #defined affordance/3.
 
 social :- not social_off.
 

@@ -13,7 +13,7 @@
 #defined gripper/2. #defined contact/3. #defined hand/4. #defined shoulder/4. #defined door/2.
 #defined person_hand/5. #defined person_shoulder/5. #defined particles/3.
 #defined extendedHand/2. #defined locatedIn/2. #defined locatedOn/2. #defined doorAngle/2.
-#defined armReach/2. #defined shoulderX/2. #defined shoulderY/2. #defined shoulderZ/2.
+#defined isa/2. #defined armReach/2. #defined shoulderX/2. #defined shoulderY/2. #defined shoulderZ/2.
 
 % Thresholds a researcher may tune.
 #const open_mm = 40.          % a gripper at least this wide is open

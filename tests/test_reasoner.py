@@ -33,6 +33,14 @@ def copied_rules(tmp_path: Path) -> Path:
     return dst
 
 
+def test_inference_rules_ground_without_warnings() -> None:
+    from reasoner.solver import Session
+
+    s = Session([rules_dir() / n for n in ("states.lp", "goals.lp", "social.lp")])
+    s.ground()
+    assert [str(w) for w in s.warnings] == []  # every input is #defined: no predicate typos
+
+
 def test_eight_case_files() -> None:
     assert [tomllib.loads(p.read_text())["case"] for p in CASES] == list(range(1, 9))
 
@@ -136,7 +144,7 @@ def test_why_glass(km: KnowledgeManager) -> None:
     inf = km.infer("I'd like some juice", "drinks_table", percepts("drinks_table"))
     text = explain(km, "constraint(pour_object,target_object,obj_glass)", inf).format()
     assert "social.lp:" in text and "pour_target(obj_juice,obj_glass)" in text and "Hot into a mug, cold into a glass" in text
-    text = explain(km, "suitable(obj_juice,obj_glass)", inf).format()
+    text = km.explain("suitable(obj_juice,obj_glass)", inf).format()
     assert "suits(cold_drink,glass)  [ontology]" in text and "request" not in text.splitlines()[0]
     assert "given fact (ontology)" in explain(km, "isa(obj_glass,glass)", inf).format()
     assert "does not hold" in explain(km, "obstruct(obj_juice,obj_milk)", inf).format()
