@@ -65,12 +65,20 @@ class TaskPlanner:
         :param goal: goal atoms, e.g. ``["graspedBy(obj_human,obj_cup)"]``
         :param facts: ontology and social facts the rules read (``isa/2``, ``suitable/2``, ...)
         """
-        lim = self.limits
         t_start = time.perf_counter()
-        stats: dict[str, float] = {"ground_s": 0.0, "solve_s": 0.0, "horizon": 0, "solve_calls": 0}
+        first = self._plan(init, goal, facts, True, t_start)
+        if first.solved or not first.stats.get("may_retry"):
+            return first
+        # object relevance pruned too much (or the goal needs an unrelated object): plan completely
+        second = self._plan(init, goal, facts, False, t_start)
+        return PlanResult(second.status, second.plan, second.messages, {**second.stats, "pruned_attempt_s": first.stats["total_s"]})
+
+    def _plan(self, init: Sequence[str], goal: Sequence[str], facts: Sequence[str], prune: bool, t_start: float) -> PlanResult:
+        lim = self.limits
+        stats: dict[str, float] = {"ground_s": 0.0, "solve_s": 0.0, "horizon": 0, "solve_calls": 0, "pruned": float(prune)}
         session = Session(
             [rule_file(ACTIONS_FILE, self.rules), rule_file(PLANNING_FILE, self.rules)],
-            args=["--warn=none", "--heuristic=Domain", "-t", "1"],
+            args=["--warn=none", "--heuristic=Domain", "-t", "1", "-c", f"prune_objects={int(prune)}"],
         )
         session.add_facts([*(f"init({a})" for a in init), *(f"goal({g})" for g in goal), *facts])
         stats["ground_s"] += session.ground()
@@ -98,6 +106,7 @@ class TaskPlanner:
             if not _fact(ctl, clingo.Function("relaxed_ok", [n])):
                 levels = sum(1 for a in ctl.symbolic_atoms.by_signature("rlev", 2) if a.symbol.arguments[1] == n)
                 if levels == prev_levels:  # relaxed levels reached their fixpoint without the goal
+                    stats["may_retry"] = float(prune)
                     return PlanResult(
                         PlanStatus.UNSOLVABLE_PROVEN, None,
                         ("the goal is unreachable even ignoring delete effects",), self._done(stats, t_start),
@@ -130,6 +139,7 @@ class TaskPlanner:
                     tuple(Step(i, Action.parse(a)) for i, a in steps), tuple(init), tuple(goal), tuple(facts)
                 )
                 return PlanResult(PlanStatus.SOLVED, plan, (), self._done(stats, t_start))
+        stats["may_retry"] = float(prune)
         return self._limit(stats, t_start, f"no plan within the horizon limit of {lim.max_horizon} steps")
 
     def _done(self, stats: dict[str, float], t_start: float) -> dict[str, float]:

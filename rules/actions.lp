@@ -41,6 +41,7 @@ hasDoor(C) :- init(closed(C)).
 at(X, P) :- init(on(X, P)).
 at(X, P) :- init(in(X, P)).
 graspable(O) :- at(O, _), not place(O).
+graspable(O) :- init(graspedBy(H, O)), hand(H).
 start(P) :- init(baseAt(P)).
 start(P) :- init(inWorkspace(P, _)), place(P).
 start(P) :- init(inWorkspace(O, _)), at(O, P), place(P).
@@ -57,6 +58,31 @@ preferred(right_hand).
 fluent(openedHand, 1).   fluent(emptyHand, 1).    fluent(graspedBy, 2).   fluent(on, 2).
 fluent(in, 2).           fluent(obstruct, 2).     fluent(opened, 1).      fluent(baseAt, 1).
 fluent(belowOf, 2).      fluent(inContGeneric, 2). fluent(armAt, 2).
+
+% what each fluent is about (planning.lp's object relevance follows these links)
+about(openedHand(H), H)       :- fl(openedHand(H)).
+about(emptyHand(H), H)        :- fl(emptyHand(H)).
+about(graspedBy(X,O), X)      :- fl(graspedBy(X,O)).
+about(graspedBy(X,O), O)      :- fl(graspedBy(X,O)).
+about(on(O,S), O)             :- fl(on(O,S)).
+about(on(O,S), S)             :- fl(on(O,S)).
+about(in(O,C), O)             :- fl(in(O,C)).
+about(in(O,C), C)             :- fl(in(O,C)).
+about(obstruct(X,O), X)       :- fl(obstruct(X,O)).
+about(obstruct(X,O), O)       :- fl(obstruct(X,O)).
+about(opened(C), C)           :- fl(opened(C)).
+about(baseAt(P), P)           :- fl(baseAt(P)).
+about(belowOf(T,O), T)        :- fl(belowOf(T,O)).
+about(belowOf(T,O), O)        :- fl(belowOf(T,O)).
+about(inContGeneric(C,D), C)  :- fl(inContGeneric(C,D)).
+about(inContGeneric(C,D), D)  :- fl(inContGeneric(C,D)).
+about(armAt(H,O), H)          :- fl(armAt(H,O)).
+about(armAt(H,O), O)          :- fl(armAt(H,O)).
+fl(F) :- initially(F).  fl(F) :- goal(F).  fl(F) :- pre(_, F).  fl(F) :- npre(_, F).
+fl(F) :- add(_, F).     fl(F) :- del(_, F).  fl(F) :- derived(F, _).  fl(F) :- derived(_, F).
+fl(F) :- derived(F, _, _).  fl(G) :- derived(_, G, _).  fl(G) :- derived(_, _, G).
+% things every plan may involve, whatever the goal: the hands, the places, the people
+anchor(X) :- hand(X).  anchor(X) :- place(X).
 
 % ---------------------------------------------------------------- behavior modules ---------
 behavior(approach_arm, "ApproachToObject").   behavior(move_arm, "ApproachToObject").

@@ -27,13 +27,31 @@ maybe(F) :- reach(A), add(A, F).
 maybe(F) :- derived(F, G), maybe(G).
 maybe(F) :- derived(F, G1, G2), maybe(G1), maybe(G2).
 
+% ---- object relevance: the goal's objects and what the initial state links to them through
+% objects that are no anchor (the milk -> the juice in front of it -> ...; not through the fridge
+% to everything in it).  Only with prune_objects=1: planner/task.py retries with 0 (complete)
+% before it reports that no plan exists.
+#const prune_objects = 1.
+robj(X) :- anchor(X).
+robj(X) :- goal(F), about(F, X).
+robj(X) :- goal(F), derived(F, G), about(G, X).
+robj(X) :- goal(F), derived(F, G, _), about(G, X).
+robj(X) :- goal(F), derived(F, _, G), about(G, X).
+robj(Y) :- robj(X), not anchor(X), initially(F), about(F, X), about(F, Y).
+aarg(A, X) :- reach(A), pre(A, F), about(F, X).
+aarg(A, X) :- reach(A), npre(A, F), about(F, X).
+aarg(A, X) :- reach(A), add(A, F), about(F, X).
+aarg(A, X) :- reach(A), del(A, F), about(F, X).
+ok(A) :- reach(A), prune_objects = 0.
+ok(A) :- reach(A), prune_objects = 1, robj(X) : aarg(A, X).
+
 % ---- backward relevance from the goal
 rel(F) :- goal(F).
 rel(G) :- rel(F), derived(F, G).
 rel(G1; G2) :- rel(F), derived(F, G1, G2).
-use(A) :- reach(A), add(A, F), rel(F).
+use(A) :- ok(A), add(A, F), rel(F).
 negrel(F) :- use(A), npre(A, F), maybe(F).
-use(A) :- reach(A), del(A, F), negrel(F).
+use(A) :- ok(A), del(A, F), negrel(F).
 rel(F) :- use(A), pre(A, F).
 track(F) :- rel(F).
 track(F) :- negrel(F).

@@ -117,3 +117,16 @@ def test_goal_already_true_is_an_empty_plan() -> None:
     init, goal, facts = problem("cup_table")
     r = plan(init + ["graspedBy(obj_human,obj_mug)"], goal, facts)
     assert r.solved and r.plan is not None and len(r.plan) == 0
+
+
+def test_object_pruning_falls_back_to_the_complete_search() -> None:
+    # both hands hold things the goal does not mention: relevance pruning finds no plan, the
+    # complete search frees a hand first
+    p = kitchen(8, 0, seed=2)
+    init = [s for s in p.init if not s.startswith("emptyHand")]
+    init += ["graspedBy(left_hand,obj_cup_a)", "graspedBy(right_hand,obj_cup_b)"]
+    facts = list(p.facts) + ["isa(obj_cup_a,cup)", "isa(obj_cup_b,cup)"]
+    r = plan(init, list(p.goal), facts)
+    assert r.solved and r.plan is not None and "pruned_attempt_s" in r.stats
+    assert len(r.plan) == 4  # put a cup down (into the fridge it opens) or hand it over, then the milk
+    simulate(init, list(p.goal), facts, r.plan.as_strings())
