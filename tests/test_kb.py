@@ -76,9 +76,12 @@ def test_translation_closes_classes_and_scales_units(drinks: object) -> None:
               "suits(cold_drink,glass)", "handover_role(grasp,offer)", "handover_role(wrap,hold)", "armReach(left_hand,500)",
               "affordance(obj_mug,grasp,aff_mug_handle)", "affordance(obj_mug,wrap,aff_mug_wrap)", 'label(mug,"mug")']:
         assert f in facts, f
-    # posX 0.50 m -> 500 mm, yaw 90 deg -> 9000 cdeg (scene file values)
-    assert "posX(obj_mug,500)" in facts
-    assert any(f.startswith("yaw(obj_coffee,") for f in facts)
+    # metres -> mm, degrees -> cdeg, as the scene file says
+    g = drinks.graph  # type: ignore[attr-defined]
+    x = float(g.value(STAMP.obj_mug, STAMP.posX))
+    yaw = float(g.value(STAMP.obj_coffee, STAMP.yaw))
+    assert f"posX(obj_mug,{round(x * 1000)})" in facts
+    assert f"yaw(obj_coffee,{round(yaw * 100)})" in facts
     assert any(f.startswith("box(aff_mug_handle,") for f in facts)
     assert "isa(obj_mug,hot_drink)" not in facts
 
