@@ -6,8 +6,10 @@ here, so no module-global PyBullet connection exists and two Worlds in one proce
 
 from __future__ import annotations
 
+import contextlib
 import os
-from typing import Any
+import sys
+from typing import Any, Iterator
 
 import pybullet as pb
 from pybullet_utils import bullet_client
@@ -27,15 +29,35 @@ ER_TINY_RENDERER = pb.ER_TINY_RENDERER
 URDF_USE_INERTIA_FROM_FILE = pb.URDF_USE_INERTIA_FROM_FILE
 
 
+@contextlib.contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """Silence C-level prints on file descriptor 1 (PyBullet's "argv[0]=" on connect would corrupt piped output)."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, ValueError, OSError):  # captured or replaced stdout: nothing at fd level to hide
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(fd)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), fd)
+            yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
+
+
 def connect(gui: bool = False) -> Any:
     """A new physics client: DIRECT (headless) unless ``gui`` asks for the window where a display exists.
 
     DIRECT is passed explicitly because ``None`` tries shared memory first.
     """
-    if gui and os.environ.get("DISPLAY"):
-        client = bullet_client.BulletClient(connection_mode=pb.GUI)
-    else:
-        client = bullet_client.BulletClient(connection_mode=pb.DIRECT)
+    with _quiet_stdout():
+        if gui and os.environ.get("DISPLAY"):
+            client = bullet_client.BulletClient(connection_mode=pb.GUI)
+        else:
+            client = bullet_client.BulletClient(connection_mode=pb.DIRECT)
     client.setGravity(0.0, 0.0, -9.81)
     return client
 

@@ -1,0 +1,130 @@
+"""sim.execute and sim.liquid: scripted grasps and pours with honest physics (IK + follow, no planner)."""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Sequence
+
+import pytest
+
+from reasoner.paths import kb_dir
+from reasoner.scene import load_scene_graph, scene_description
+from sim import bullet
+from sim.types import ARM_JOINTS, BASE_JOINTS, ExecResult, JointTrajectory, SceneSpec
+from sim.world import World
+
+pytestmark = pytest.mark.sim
+HAND = "right_hand"
+APPROACH_X = bullet.quat_from_rpy((0.0, math.pi / 2, 0.0))  # tool +z along world +x, fingers close along y
+
+
+@functools.lru_cache(maxsize=None)
+def spec(scene: str) -> SceneSpec:
+    return SceneSpec.from_dict(scene_description(load_scene_graph(kb_dir(), scene), scene))
+
+
+def move_through(world: World, points: Sequence[Sequence[float]], seconds: float = 1.0) -> ExecResult:
+    """Follow a Cartesian line of tool points (each solved by IK seeded by the previous one)."""
+    names = ARM_JOINTS[HAND]
+    seed = world.joint_positions(names)
+    path = [seed]
+    for p in points:
+        q = world.ik(HAND, p, APPROACH_X, seeds=[seed])
+        assert q is not None, f"no IK for {p}"
+        path.append(q)
+        seed = q
+    times = tuple(seconds * k / len(points) for k in range(len(path)))
+    return world.follow(JointTrajectory(names, times, tuple(path)))
+
+
+def grasp_mug(world: World) -> tuple[float, float, float]:
+    x, y, z = world.affordance_world("obj_mug", "wrap")[0]
+    assert move_through(world, [(x - 0.16, y, z + 0.05), (x - 0.12, y, z)]).ok
+    assert move_through(world, [(x - 0.12 + 0.03 * k, y, z) for k in range(1, 5)]).ok
+    return x, y, z
+
+
+def test_grasp_by_the_wrap_part_lifts_the_mug() -> None:
+    with World(spec("cup_table"), seed=0) as world:
+        x, y, z = grasp_mug(world)
+        res = world.close_hand(HAND)
+        assert res.ok and world.held_by(HAND) == "obj_mug", res.message
+        touching = {(f.args[1], f.args[2]) for f in world.perceive().where("contact") if f.args[0] == HAND}
+        assert touching == {("f1", "obj_mug"), ("f2", "obj_mug")}
+        z0 = world.body_pose("obj_mug")[0][2]
+        assert move_through(world, [(x, y, z + 0.04 * k) for k in range(1, 5)]).ok
+        assert world.body_pose("obj_mug")[0][2] - z0 > 0.12
+        assert world.sim_time > 3.0  # simulated seconds were spent, not teleports
+        world.open_hand(HAND)
+        assert world.held_by(HAND) is None
+        world.step_seconds(1.0)
+        assert world.body_pose("obj_mug")[0][2] < z0 + 0.02  # released: it fell back to the table
+
+
+def test_closing_on_nothing_holds_nothing() -> None:
+    with World(spec("cup_table"), seed=0) as world:
+        res = world.close_hand(HAND)
+        assert res.ok and res.message == "closed on nothing" and world.held_by(HAND) is None
+        assert world.perceive().where("gripper")[1].args[1] <= 2  # fully closed (mm)
+
+
+def test_grasp_constraint_needs_both_fingers() -> None:
+    with World(spec("cup_table"), seed=0) as world:
+        x, y, z = world.affordance_world("obj_mug", "wrap")[0]
+        # tool 4 cm beside the mug's centre: one finger closes on the wall, the other on air
+        assert move_through(world, [(x - 0.16, y + 0.075, z + 0.05), (x - 0.12, y + 0.075, z)]).ok
+        assert move_through(world, [(x - 0.12 + 0.03 * k, y + 0.075, z) for k in range(1, 5)]).ok
+        res = world.close_hand(HAND)
+        assert world.held_by(HAND) is None, res.message
+
+
+def test_blocked_motion_reports_failure() -> None:
+    with World(spec("cup_table"), seed=0) as world:
+        names = ARM_JOINTS[HAND]
+        shoulder = world.link_pose("right_shoulder")[0]
+        q = world.ik(HAND, (shoulder[0] + 0.40, shoulder[1], 0.70))  # inside the table top
+        assert q is not None
+        res = world.follow(JointTrajectory(names, (0.0, 1.0), (world.joint_positions(names), q)))
+        assert not res.ok and "did not reach" in res.message
+
+
+def test_base_moves_at_most_at_its_speed_limit() -> None:
+    with World(spec("kitchen_fridge")) as world:
+        res = world.follow(JointTrajectory(BASE_JOINTS, (0.0, 0.5), ((0.0, 0.0, 0.0), (0.8, 0.0, 0.0))))
+        assert res.sim_time >= 0.8 / 0.8 * 0.95  # a 0.5 s request for 0.8 m takes about a second at 0.8 m/s
+        assert world.joint_positions(("base_x",))[0] == pytest.approx(0.8, abs=0.01)
+
+
+def test_tilting_the_coffee_pot_pours_into_the_mug() -> None:
+    with World(spec("drinks_table"), seed=0) as world:
+        c = world.client
+        pot = world.body_id("obj_coffee")
+        inertial = c.getDynamicsInfo(pot, -1)[3:5]
+        mug, _, size = world.affordance_world("obj_mug", "contain")
+        spout = world.built("obj_coffee").spec.affordances
+        lip_local = next(a for a in spout if a.kind == "pour").pose.xyz
+        lip_local = (lip_local[0] + 0.011, 0.0, lip_local[2])  # the rim edge of the spout
+        target = (mug[0], mug[1] - 0.01, mug[2] + size[2] / 2 + 0.05)
+        p0, q0 = world.body_pose("obj_coffee")
+        cid = c.createConstraint(pot, -1, -1, -1, bullet.JOINT_FIXED, (0, 0, 0), (0, 0, 0), p0)
+
+        def hold(theta: float, lip: Sequence[float]) -> None:
+            q = bullet.multiply((0, 0, 0), bullet.quat_from_rpy((-theta, 0, 0)), (0, 0, 0), q0)[1]
+            off = bullet.rotate(q, lip_local)
+            p = (lip[0] - off[0], lip[1] - off[1], lip[2] - off[2])
+            cp, cq = bullet.multiply(p, q, *inertial)
+            c.changeConstraint(cid, cp, cq, maxForce=200)
+            world.step()
+
+        start = bullet.multiply(p0, q0, lip_local, (0, 0, 0, 1))[0]
+        for k in range(241):  # carry the pot up and over, upright
+            a = k / 240
+            hold(0.0, [s + a * (t - s) for s, t in zip(start, target)])
+        for k in range(721):  # tilt it about the spout over three seconds
+            hold(math.radians(125) * k / 720, target)
+        world.step_seconds(1.5)
+        assert world.liquid_fraction("obj_coffee", "obj_mug") >= 0.9
+        assert world.spill_fraction("obj_coffee") <= 0.1
+        counts = {f.args[1]: f.args[2] for f in world.perceive().where("particles") if f.args[0] == "obj_coffee"}
+        assert counts["obj_mug"] >= 0.9 * sum(counts.values())
