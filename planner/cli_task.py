@@ -87,9 +87,23 @@ def _print_plan(out: dict[str, Any]) -> None:
     print(f"timings: knowledge reasoning {t['knowledge_reasoning'] * 1000:.1f} ms, task planning {t['task_planning'] * 1000:.1f} ms")
 
 
+def _percept_source(args: argparse.Namespace) -> PerceptSource:
+    """``--percepts FILE`` (e.g. the situation after a failure) or the scene's fixture."""
+    if not getattr(args, "percepts", None):
+        return fixture_percepts
+    from reasoner.knowledge import read_facts
+
+    path = Path(args.percepts)
+    if not path.is_file():
+        raise ScenarioError(f"percept file not found: {path}")
+    return lambda _scene: read_facts(path)
+
+
 def _cmd_plan(args: argparse.Namespace) -> int:
     limits = Limits(args.max_horizon, args.time_limit, args.memory_limit)
-    out = plan_command(args.text, args.scene, args.context or [], kb=args.kb, rules=args.rules, limits=limits)
+    out = plan_command(
+        args.text, args.scene, args.context or [], _percept_source(args), kb=args.kb, rules=args.rules, limits=limits
+    )
     _print_plan(out)
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
@@ -101,7 +115,7 @@ def _cmd_pddl(args: argparse.Namespace) -> int:
     from reasoner.knowledge import KnowledgeManager
 
     km = KnowledgeManager(args.kb, args.rules)
-    inf = km.infer(args.text, args.scene, fixture_percepts(args.scene), args.context or [])
+    inf = km.infer(args.text, args.scene, _percept_source(args)(args.scene), args.context or [])
     init, goal, facts = _planning_inputs(inf)
     d, p = pddl.write(args.out, init, goal, facts, args.rules)
     print(f"wrote {d} and {p}")
@@ -122,6 +136,7 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", default="cup_table")
     p.add_argument("--context", nargs="*", metavar="ATOM", help="situation facts, e.g. formal_serving")
     p.add_argument("--json", metavar="PATH")
+    p.add_argument("--percepts", metavar="FILE", help="percept facts (.lp) instead of the scene's fixture")
     p.add_argument("--max-horizon", type=int, default=Limits.max_horizon)
     p.add_argument("--time-limit", type=float, default=Limits.time_s, metavar="S")
     p.add_argument("--memory-limit", type=int, default=Limits.memory_mb, metavar="MB")
@@ -131,6 +146,7 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     q.add_argument("--scene", default="cup_table")
     q.add_argument("--context", nargs="*", metavar="ATOM")
     q.add_argument("--out", required=True, metavar="DIR")
+    q.add_argument("--percepts", metavar="FILE", help="percept facts (.lp) instead of the scene's fixture")
     q.set_defaults(handler=_cmd_pddl)
     b = bench_sub.add_parser("planning", parents=[common], help="task planning per case and scaling vs pyperplan")
     b.add_argument("--trials", type=int, default=50)

@@ -6,10 +6,15 @@ import json
 import tomllib
 from pathlib import Path
 
+from test_task import simulate
+
 from planner import pddl
 from planner.cli import main
+from planner.cli_task import _planning_inputs, fixture_percepts, plan_command
+from reasoner.knowledge import KnowledgeManager
 
 SCEN = Path(__file__).resolve().parent / "scenarios"
+PERCEPTS = Path(__file__).resolve().parent / "fixtures" / "percepts"
 
 
 def case(n: int) -> dict:
@@ -44,3 +49,28 @@ def test_pddl_files_solve(tmp_path: Path) -> None:
     assert main(["pddl", c["command"], "--scene", c["scene"], "--out", str(tmp_path)]) == 0
     sol = pddl.solve_with_pyperplan(tmp_path / "domain.pddl", tmp_path / "problem.pddl")
     assert sol is not None and len(pddl.library_steps(sol)) == 3
+
+
+def test_replanning_with_the_obstacle_seen(tmp_path: Path, capsys) -> None:
+    c = case(7)
+    out = tmp_path / "replan.json"
+    rc = main(["plan", c["command"], "--scene", c["scene"], "--context", *c["context"],
+               "--percepts", str(PERCEPTS / "kitchen_fridge_open.lp"), "--json", str(out)])
+    assert rc == 0
+    d = json.loads(out.read_text())
+    assert d["compound_plan"][0] == "relocate_obstacle(right_hand,obj_juice,obj_milk,obj_fridge)"
+    assert "relocate_obstacle" in capsys.readouterr().out
+
+
+def test_knowledge_manager_plans_validate() -> None:
+    km = KnowledgeManager()
+    for n in (7, 8):
+        c = case(n)
+        inf = km.infer(c["command"], c["scene"], fixture_percepts(c["scene"]), c["context"])
+        init, goal, facts = _planning_inputs(inf)
+        d = plan_command(c["command"], c["scene"], c["context"])
+        simulate(init, goal, facts, d["compound_plan"])
+
+
+def test_missing_percept_file_is_bad_input(tmp_path: Path) -> None:
+    assert main(["plan", "Give me a milk", "--scene", "kitchen_fridge", "--percepts", str(tmp_path / "nope.lp")]) == 2
