@@ -85,12 +85,14 @@ class _NameAnonymous(ast.Transformer):
 
 
 def _comment_above(lines: list[str], line: int) -> str:
-    """The comment lines of the paragraph (up to the blank line above) a rule sits in."""
+    """The nearest comment block above a rule, within its paragraph (up to the blank line above)."""
     out: list[str] = []
     i = line - 2
     while i >= 0 and lines[i].strip():
         if lines[i].lstrip().startswith("%"):
             out.append(lines[i].strip())
+        elif out:  # the block ended: a rule line above the comment
+            break
         i -= 1
     return "\n".join(reversed(out))
 

@@ -228,7 +228,7 @@ class KnowledgeManager:
         ctx = self.check_context(context)
         t1 = time.perf_counter()
         sk = self.scene(scene)
-        plist = tuple(p.strip().rstrip(".") for p in percepts if p.strip())
+        plist = tuple(str(p).strip().rstrip(".") for p in percepts if str(p).strip())
         s = self._session(sk, plist, [*requests, *ctx])
         t2 = time.perf_counter()
         s.ground()
