@@ -176,6 +176,12 @@ def _handover_points(msg: BehaviorMessage, ctx: Ctx, hand: str, dual: bool = Fal
     d = g[:2] - s[:2]
     dist = float(np.linalg.norm(d))
     u = d / max(dist, 1e-9)
+    if dual:  # two hands meet in front of the chest: halfway between straight ahead and the person
+        from sim.types import BASE_JOINTS
+
+        yaw = ctx.joint_positions(BASE_JOINTS)[2]
+        u = u + np.array([math.cos(yaw), math.sin(yaw)])
+        u /= max(float(np.linalg.norm(u)), 1e-9)
     out = []
     for r in (0.36, 0.44, 0.28):
         r = min(r, dist - 0.3)  # stay out of the person's body
@@ -207,6 +213,10 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
         if aff is not None:  # turn so the part faces the person; within 15 degrees (the social check allows 20)
             part = wrap_angle(yaw_of(person - point) - yaw_of(np.asarray(aff.pose.xyz) - obj_c))
             turns = [part + math.radians(d) for d in (0, -8, 8, -15, 15)]
+        elif msg.robot_group.startswith("dual"):  # hold it from the side, its far side open to the other hand
+            s_other = np.asarray(ctx.shoulder("right_hand" if hand == "left_hand" else "left_hand"))
+            across = wrap_angle(yaw_of(s_other - np.asarray(ctx.shoulder(hand))) - yaw_of(m_tool[:, 2]))
+            turns = [across, across - 0.4 * np.sign(across), 0.0]
         else:  # hold it out pointing at the person, or as it is held now
             ahead = wrap_angle(yaw_of(person - point) - yaw_of(m_tool[:, 2]))
             turns = [ahead, ahead / 2, 0.0, ahead + 0.3, ahead - 0.3]
