@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 import clingo
+from clingo import ast
 
 from reasoner.errors import RuleError
 from reasoner.paths import rules_dir as default_rules_dir
@@ -36,6 +37,38 @@ def split_atom(text: str) -> tuple[str, tuple[str, ...]]:
 def rule_file(name: str, rules: str | Path | None = None) -> Path:
     """The path of one rule file of ``rules`` (default: the project's rules/)."""
     return default_rules_dir(rules) / name
+
+
+_PARSED: dict[tuple[str, float], list[ast.AST]] = {}
+
+
+def session(files: Sequence[Path], args: Sequence[str] = ()) -> Session:
+    """A :class:`Session` over ``files``, parsing each file once per process (by path and mtime).
+
+    Parsing the library costs more than grounding a small problem; the syntax trees keep their
+    file locations, so messages still read ``rules/actions.lp:LINE:COL``.  A file that does not
+    parse goes through ``Session`` itself, which reports clingo's message.
+    """
+    stms: list[ast.AST] = []
+    for f in files:
+        key = (str(f), f.stat().st_mtime if f.is_file() else -1.0)
+        if key not in _PARSED:
+            parsed: list[ast.AST] = []
+            try:
+                ast.parse_files([str(f)], parsed.append, logger=lambda _c, _m: None)
+            except RuntimeError:
+                return Session(files, args)  # raises RuleError with file:line
+            _PARSED[key] = parsed
+        stms.extend(_PARSED[key])
+    s = Session([], args)
+    s.files = list(files)
+    try:
+        with ast.ProgramBuilder(s.control) as builder:
+            for stm in stms:
+                builder.add(stm)
+    except RuntimeError:  # e.g. an unsafe variable: let Session report it with its location
+        return Session(files, args)
+    return s
 
 
 @dataclass(frozen=True)
@@ -120,7 +153,7 @@ def ground_library(
     :param facts: static facts (``isa/2``, ``suitable/2``, context)
     :param rules: the rule folder (default: the project's rules/)
     """
-    s = Session([rule_file(ACTIONS_FILE, rules), rule_file(PLANNING_FILE, rules)], args=["--warn=none"])
+    s = session([rule_file(ACTIONS_FILE, rules), rule_file(PLANNING_FILE, rules)], args=["--warn=none"])
     s.add_facts([*(f"init({a})" for a in init), *(f"goal({g})" for g in goal), *facts])
     s.ground()
     syms = s.solve_or_raise(shown=False).symbols

@@ -10,11 +10,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Iterable, Sequence
 
-import clingo
-
-from planner.actions import ACTIONS_FILE, DECOMPOSE_FILE, read_schemas, rule_file, split_atom
+from planner.actions import ACTIONS_FILE, DECOMPOSE_FILE, read_schemas, rule_file, session, split_atom
 from planner.types import PrimitiveStep, TaskPlan
-from reasoner.solver import Session
 
 _DEPTH_UNIT = (1000000, 10000, 100, 1)  # the position of a node at depth d is a multiple of unit d
 
@@ -31,7 +28,7 @@ def decompose(
     """
     if not plan.steps:
         return []
-    s = Session([rule_file(ACTIONS_FILE, rules), rule_file(DECOMPOSE_FILE, rules)], args=["--warn=none"])
+    s = session([rule_file(ACTIONS_FILE, rules), rule_file(DECOMPOSE_FILE, rules)], args=["--warn=none"])
     s.add_facts(
         [
             *(f"init({a})" for a in plan.init),

@@ -20,9 +20,8 @@ from typing import Sequence
 
 import clingo
 
-from planner.actions import ACTIONS_FILE, PLANNING_FILE, rule_file
+from planner.actions import ACTIONS_FILE, PLANNING_FILE, rule_file, session as make_session
 from planner.types import Action, PlanResult, PlanStatus, Step, TaskPlan
-from reasoner.solver import Session
 
 
 @dataclass(frozen=True)
@@ -76,7 +75,7 @@ class TaskPlanner:
     def _plan(self, init: Sequence[str], goal: Sequence[str], facts: Sequence[str], prune: bool, t_start: float) -> PlanResult:
         lim = self.limits
         stats: dict[str, float] = {"ground_s": 0.0, "solve_s": 0.0, "horizon": 0, "solve_calls": 0, "pruned": float(prune)}
-        session = Session(
+        session = make_session(
             [rule_file(ACTIONS_FILE, self.rules), rule_file(PLANNING_FILE, self.rules)],
             args=["--warn=none", "--heuristic=Domain", "-t", "1", "-c", f"prune_objects={int(prune)}"],
         )
