@@ -97,8 +97,12 @@ def _cmd_query(args: argparse.Namespace) -> int:
 def _inference(args: argparse.Namespace, km: KnowledgeManager, scene: str) -> Any:
     percepts = _percepts(args)(scene)
     if args.command_text:
-        return km.infer(args.command_text, scene, percepts, args.context or ())
-    return km.infer_states(scene, percepts, args.context or ())
+        inf = km.infer(args.command_text, scene, percepts, args.context or ())
+    else:
+        inf = km.infer_states(scene, percepts, args.context or ())
+    for w in inf.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    return inf
 
 
 def _cmd_ask(args: argparse.Namespace) -> int:

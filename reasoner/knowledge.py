@@ -48,6 +48,7 @@ class Inference:
     percepts: tuple[str, ...]
     facts: tuple[str, ...]  # the ontology facts the rules read
     timings: dict[str, float] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()  # e.g. a context fact no rule reads (a typo?)
 
     def to_dict(self) -> dict[str, object]:
         """The keys DESIGN.md gives for ``--json`` (reasoning part)."""
@@ -62,6 +63,7 @@ class Inference:
             "suitable": list(self.suitable),
             "targets": list(self.targets),
             "timings": dict(self.timings),
+            "warnings": list(self.warnings),
         }
 
 
@@ -105,7 +107,8 @@ class KnowledgeManager:
             )
         # Parsed once: a session then adds statements instead of re-parsing the files (~1.5 ms).
         self._rules = parse_rule_files(self.rule_files)
-        self._used = {m for p in self.rule_files for m in _NAME.findall(p.read_text(encoding="utf-8"))}
+        self._text = "\n".join(p.read_text(encoding="utf-8") for p in self.rule_files)
+        self._used = set(_NAME.findall(self._text))
         for sk in self._scenes.values():
             self._select_facts(sk)
 
@@ -196,6 +199,15 @@ class KnowledgeManager:
                 raise FactError(f"context fact {c!r}: {exc}") from exc
         return out
 
+    def _unread(self, context: Sequence[str]) -> list[str]:
+        """Context facts whose predicate no inference rule mentions (probably a typo)."""
+        out = []
+        for c in context:
+            name = c.split("(", 1)[0]
+            if name not in self._used and not re.search(rf"\b{re.escape(name)}\b", self._text):
+                out.append(f"context fact {c!r}: no rule reads {name!r}, so it changes nothing")
+        return out
+
     def solve(self, scene: str, percepts: Sequence[str], facts: Iterable[str], shown: bool = True) -> SolveResult:
         """Solve the inference rules over the scene's ontology facts, ``percepts`` and ``facts``."""
         s = self._session(self.scene(scene), percepts, facts)
@@ -245,7 +257,7 @@ class KnowledgeManager:
         inf = Inference(
             command, scene, tuple(ctx), tuple(requests), tuple(parts["states"]), tuple(parts["goal"]),
             tuple(parts["constraints"]), tuple(parts["suitable"]), tuple(parts["targets"]), plist,
-            sk.solver_facts, timings,
+            sk.solver_facts, timings, tuple(self._unread(ctx)),
         )
         self.last = inf
         return inf, parts["unmet"]
@@ -286,12 +298,12 @@ class KnowledgeManager:
         return explain(self, atom, inference, depth)
 
     def model(self, inference: Inference | None = None) -> list[str]:
-        """Every atom of an inference's model (inputs and derived), for queries and `why`."""
+        """Every atom of an inference's model (inputs and derived) plus all ontology facts, for queries."""
         inf = inference or self.last
         if inf is None:
             raise RuleError("nothing inferred yet: run a command first")
         res = self.solve(inf.scene, inf.percepts, [*inf.requests, *inf.context], shown=False)
-        return res.atoms()
+        return sorted(set(res.atoms()) | set(self.scene(inf.scene).translation.facts))
 
 
 def read_facts(path: str | Path) -> list[str]:

@@ -118,6 +118,8 @@ class KnowledgeShell(cmd.Cmd):
             self.context = []
         elif arg.strip():
             self.context = self.km.check_context(shlex.split(arg))
+            for w in self.km._unread(self.context):
+                self.say(f"warning: {w}")
         self.inference, self._model = None, None
         self.say(" ".join(self.context) or "(no context facts)")
 
@@ -132,6 +134,8 @@ class KnowledgeShell(cmd.Cmd):
         if inf.suitable:
             self.say(f"suitable:    {' '.join(inf.suitable)}")
         self.say(f"states:      {' '.join(inf.states)}")
+        for w in inf.warnings:
+            self.say(f"warning: {w}")
         self.say(f"({inf.timings['knowledge_reasoning'] * 1000:.1f} ms)")
 
     def do_ask(self, arg: str) -> None:

@@ -111,6 +111,12 @@ def test_same_command_other_situation(km: KnowledgeManager) -> None:
                                    "constraint(transfer_object,goal_position,person_hand)"}
 
 
+def test_context_typo_is_warned(km: KnowledgeManager) -> None:
+    inf = km.infer("Give me a cup", "cup_table", percepts("cup_table"), ["respectfull(obj_human)", "social_off"])
+    assert inf.warnings == ("context fact 'respectfull(obj_human)': no rule reads 'respectfull', so it changes nothing",)
+    assert inf.constraints == ()
+
+
 def test_request_matching_nothing_is_a_goal_error(km: KnowledgeManager) -> None:
     with pytest.raises(GoalError, match="nothing in scene 'drinks_table' is a tea") as err:
         km.infer("Give me a tea", "drinks_table", percepts("drinks_table"))

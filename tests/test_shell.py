@@ -59,6 +59,7 @@ def test_infer_ask_and_why(shell: tuple[KnowledgeShell, io.StringIO]) -> None:
     assert table.splitlines()[0].split() == ["O", "H"] and ["obj_juice", "left_hand"] in [r.split() for r in table.splitlines()]
     assert run(shell, "ask goal(inContGeneric(obj_cup,obj_juice))").strip() == "yes"
     assert run(shell, "ask graspedBy(H,O)").strip() == "(no answers)"
+    assert run(shell, 'ask label(C,"fridge")').split()[-1] == "refrigerator"  # every ontology fact is queryable
     assert "column" in run(shell, "ask graspedBy(H,")
     why = run(shell, "why constraint(pour_object,target_object,obj_glass)")
     assert "social.lp:" in why and "pour_target(obj_juice,obj_glass)" in why
