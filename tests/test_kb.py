@@ -6,6 +6,8 @@ import shutil
 from pathlib import Path
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 import rdflib
 
 from reasoner.checks import check_kb
@@ -66,6 +68,11 @@ def test_naming_round_trips(drinks: object) -> None:
     for name in ["obj_mug", "left_hand", "Odd-Name"]:
         assert individual_local(individual_constant(name)) == name
     assert individual_constant("Odd-Name") == '"Odd-Name"'
+
+
+@given(st.from_regex(r"[A-Z][a-z]{1,6}([A-Z][a-z0-9]{1,6}){0,3}", fullmatch=True))
+def test_class_naming_round_trip_property(name: str) -> None:
+    assert class_local(class_constant(name)) == name
 
 
 def test_translation_closes_classes_and_scales_units(drinks: object) -> None:

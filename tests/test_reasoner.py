@@ -111,6 +111,13 @@ def test_same_command_other_situation(km: KnowledgeManager) -> None:
                                    "constraint(transfer_object,goal_position,person_hand)"}
 
 
+def test_choice_suitable_first_then_nearest(km: KnowledgeManager) -> None:
+    p = percepts("drinks_table")
+    assert km.infer("Give me a cup", "drinks_table", p).goal == ("graspedBy(obj_human,obj_mug)",)  # the nearer cup
+    full_mug = p + ["particles(obj_coffee,obj_mug,50)"]  # the mug holds coffee: the empty glass suits better
+    assert km.infer("Give me a cup", "drinks_table", full_mug).goal == ("graspedBy(obj_human,obj_glass)",)
+
+
 def test_context_typo_is_warned(km: KnowledgeManager) -> None:
     inf = km.infer("Give me a cup", "cup_table", percepts("cup_table"), ["respectfull(obj_human)", "social_off"])
     assert inf.warnings == ("context fact 'respectfull(obj_human)': no rule reads 'respectfull', so it changes nothing",)
