@@ -118,9 +118,26 @@ def check_rules(rules_dir: Path) -> tuple[Report, list[SolverMessage]]:
             rep.problems.append(f"{path}: no header comment (inputs and outputs)")
     try:
         s = Session(files)
-        s.ground()
+        # Ground every part the files declare (#program step(t) with t = 1), not just base.
+        parts = sorted(_program_parts(files))
+        s.ground([(name, [1] * arity) for name, arity in parts])
         warnings = s.warnings
-        rep.notes.append(f"{len(files)} rule files load and ground: {', '.join(p.name for p in files)}")
+        rep.notes.append(
+            f"{len(files)} rule files load and ground ({', '.join(f'{n}/{a}' for n, a in parts)}): {', '.join(p.name for p in files)}"
+        )
     except RuleError as exc:
         rep.problems.append(str(exc))
     return rep, warnings
+
+
+def _program_parts(files: list[Path]) -> set[tuple[str, int]]:
+    from clingo import ast
+
+    parts = {("base", 0)}
+
+    def note(st: ast.AST) -> None:
+        if st.ast_type == ast.ASTType.Program:
+            parts.add((st.name, len(st.parameters)))
+
+    ast.parse_files([str(f) for f in files], note, logger=lambda _c, _t: None)
+    return parts
