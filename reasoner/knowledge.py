@@ -224,19 +224,31 @@ class KnowledgeManager:
         :raises CommandError: the words are not understood
         :raises GoalError: nothing in the scene matches the request (the robot goes to Standby)
         """
+        load = self._ensure_loaded(scene)
         t0 = time.perf_counter()
         requests = self.parse_command(command)
-        inf, unmet = self._infer(command, requests, scene, percepts, context, t0)
+        inf, unmet = self._infer(command, requests, scene, percepts, context, t0, load)
         if not inf.goal:
             raise GoalError(self._why_no_goal(inf, unmet))
         return inf
 
     def infer_states(self, scene: str, percepts: Iterable[str], context: Sequence[str] = ()) -> Inference:
         """The states of a scene without a request (no goal, no constraints): for `ask` and `why`."""
-        return self._infer("", [], scene, percepts, context, time.perf_counter())[0]
+        load = self._ensure_loaded(scene)
+        return self._infer("", [], scene, percepts, context, time.perf_counter(), load)[0]
+
+    def _ensure_loaded(self, scene: str) -> float:
+        """Load the scene and the words if not yet done; the seconds it took (0 when cached).
+
+        Kept out of ``knowledge_reasoning``: the ontology is loaded once, reasoning happens per request.
+        """
+        t = time.perf_counter()
+        self.scene(scene)
+        _ = self.lexicon
+        return time.perf_counter() - t
 
     def _infer(self, command: str, requests: list[str], scene: str, percepts: Iterable[str], context: Sequence[str],
-               t0: float) -> tuple[Inference, list[str]]:
+               t0: float, load: float) -> tuple[Inference, list[str]]:
         ctx = self.check_context(context)
         t1 = time.perf_counter()
         sk = self.scene(scene)
@@ -248,8 +260,9 @@ class KnowledgeManager:
         t3 = time.perf_counter()
         parts = atoms.classify(res.symbols)
         timings = {
+            "ontology_load_s": load,
             "parse_s": t1 - t0,
-            "load_s": t2 - t1,
+            "setup_s": t2 - t1,
             "ground_s": s.timings["ground_s"],
             "solve_s": s.timings["solve_s"],
             "knowledge_reasoning": t3 - t0,
