@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import random
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Callable, Sequence
 
 from sim import bullet, liquid
 from sim.execute import touched
@@ -99,7 +99,7 @@ def perceive(world: "World", noise: float = 0.0, seed: int | None = None) -> Per
     return Percepts(tuple(facts), world.sim_time)
 
 
-def _person(world: "World", name: str, add: "callable") -> None:  # type: ignore[valid-type]
+def _person(world: "World", name: str, add: Callable[..., None]) -> None:
     """person_hand / person_shoulder facts of a body whose parts carry a side (a person's arms and hands)."""
     b = world.built(name)
     for part in b.spec.parts:

@@ -30,8 +30,16 @@ class Camera:
     fov: float = 55.0
 
 
+CANDIDATE_YAWS = (125.0, 225.0, 35.0, 305.0)  # degrees: front-left first, then the other diagonals
+
+
 def default_camera(world: "World") -> Camera:
-    """A camera that frames the robot and every scene body."""
+    """A camera that frames the robot and every scene body, from the diagonal that hides the fewest of them.
+
+    Each candidate view is rendered once at low resolution with a segmentation mask; the view in
+    which the most bodies are visible wins, then the one with the most balanced visible areas
+    (sum of log pixel counts: no body hidden behind another) and the most bodies wholly in frame.
+    """
     c = world.client
     pts = [world.robot.base_pose()[:2] + (0.9,)]
     for b in world.bodies.values():
@@ -40,7 +48,40 @@ def default_camera(world: "World") -> Camera:
     xs, ys = [p[0] for p in pts], [p[1] for p in pts]
     target = ((min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2, 0.7)
     extent = max(max(xs) - min(xs), max(ys) - min(ys), 1.0)
-    return Camera(target=target, distance=1.1 * extent + 1.0, yaw=125.0, pitch=-30.0)
+    pitch = -30.0 if extent < 2.0 else -42.0
+    ids = [world.robot_id] + [b.id for b in world.bodies.values()]
+    best, best_score = None, (-1, -1.0)
+    for yaw in CANDIDATE_YAWS:
+        cam = Camera(target=target, distance=1.2 * extent + 1.3, yaw=yaw, pitch=pitch)
+        seg = _segmentation(world, cam, (96, 72))
+        counts = [int((seg == i).sum()) for i in ids]
+        score = (sum(n >= 8 for n in counts), float(np.log1p(counts).sum()) + 0.5 * _in_frame(world, cam, ids))
+        if score > best_score:
+            best, best_score = cam, score
+    assert best is not None
+    return best
+
+
+def _in_frame(world: "World", cam: Camera, ids: list[int]) -> int:
+    """How many bodies have their whole bounding box inside the picture."""
+    view = np.asarray(world.client.computeViewMatrixFromYawPitchRoll(cam.target, cam.distance, cam.yaw, cam.pitch, 0.0, 2)).reshape(4, 4).T
+    proj = np.asarray(world.client.computeProjectionMatrixFOV(cam.fov, 4 / 3, 0.05, 30.0)).reshape(4, 4).T
+    inside = 0
+    for i in ids:
+        lo, hi = world.client.getAABB(i, -1)
+        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        clip = corners @ (proj @ view).T
+        ndc = clip[:, :3] / clip[:, 3:4]
+        inside += bool((clip[:, 3] > 0).all() and (np.abs(ndc[:, :2]) <= 1.0).all())
+    return inside
+
+
+def _segmentation(world: "World", cam: Camera, size: tuple[int, int]) -> Any:
+    w, h = size
+    view = world.client.computeViewMatrixFromYawPitchRoll(cam.target, cam.distance, cam.yaw, cam.pitch, 0.0, 2)
+    proj = world.client.computeProjectionMatrixFOV(cam.fov, w / h, 0.05, 30.0)
+    seg = world.client.getCameraImage(w, h, view, proj, renderer=bullet.ER_TINY_RENDERER)[4]
+    return np.reshape(np.asarray(seg, dtype=np.int64), (h, w)) & ((1 << 24) - 1)  # body id in the low 24 bits
 
 
 def snapshot(world: "World", path: str | None = None, camera: Camera | None = None, size: tuple[int, int] = (640, 480)) -> Any:
@@ -74,6 +115,8 @@ class Recorder:
         """Called after each physics step."""
         if world.sim_time >= self._next:
             self._next = world.sim_time + self.every_s
+            if self.camera is None:  # choose the view once: the same camera for every frame of a clip
+                self.camera = default_camera(world)
             self.frames.append(snapshot(world, None, self.camera, self.size))
 
 

@@ -175,13 +175,19 @@ class World:
         kinds = ", ".join(f"{a.name} ({a.kind})" for a in b.spec.affordances) or "none"
         raise SimError(f"{name} has no affordance {affordance!r} (it has: {kinds})")
 
+    def door_joint(self, name: str) -> int | None:
+        """Joint index of a body's door: the part the ontology names (stamp:doorPart), else its one revolute part without a side."""
+        b = self.built(name)
+        named = b.spec.extra.get("door_part")
+        if named in b.revolute:
+            return b.revolute[named]
+        doors = [j for part, j in b.revolute.items() if not next(p for p in b.spec.parts if p.name == part).side]
+        return doors[0] if doors else None
+
     def door_angle(self, name: str) -> float | None:
         """Opening angle of a body's door (rad, 0 = closed), or None if it has no door."""
-        b = self.built(name)
-        for part, j in b.revolute.items():
-            if not next(p for p in b.spec.parts if p.name == part).side:
-                return float(self.client.getJointState(b.id, j)[0])
-        return None
+        j = self.door_joint(name)
+        return None if j is None else float(self.client.getJointState(self.body_id(name), j)[0])
 
     # --- the robot ------------------------------------------------------------------------------
     def joint_positions(self, names: Sequence[str]) -> tuple[float, ...]:
