@@ -286,6 +286,8 @@ class KnowledgeManager:
             word = " ".join(tr.labels.get(tr.classes.get(cls, ""), ())[:1]) or cls
             if why == "nothing_in_scene":
                 reasons.append(f"nothing in scene {inf.scene!r} is a {word}")
+            elif why == "cannot_be_carried":
+                reasons.append(f"the {word} in scene {inf.scene!r} cannot be carried")
             elif why == "not_a_thing":
                 reasons.append(f"a {word} is not something the robot can bring")
             elif why == "no_person":

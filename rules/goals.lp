@@ -4,7 +4,8 @@
 %          inCont/2, graspedBy/2), ontology facts (isa/2, subclass/2, suits/2, posX/2, posY/2),
 %          percepts (rpose/5, pose/7, base/3), context facts (requester/1: who asked).
 % Outputs: goal/1 (a state atom), target/2 (requested class -> the individual chosen),
-%          unmet/2 (requested class -> why nothing was chosen).
+%          unmet/2 (requested class -> why nothing was chosen: not_a_thing, nothing_in_scene,
+%          cannot_be_carried, no_person).
 %
 % A request names a class.  Its candidates are the scene's individuals of that class; the
 % suitable ones come first, then the nearest to the robot (then the first by name, so the
@@ -23,7 +24,9 @@ drink_class(drink) :- requestable(drink).
 
 scene_thing(I) :- isa(I, object).
 scene_thing(I) :- isa(I, drink).
-candidate(C, I) :- request(give, C), requestable(C), isa(I, C), scene_thing(I).
+% Furniture stays where it is: it is no candidate for bringing.
+portable(I) :- scene_thing(I), not isa(I, furniture).
+candidate(C, I) :- request(give, C), requestable(C), isa(I, C), portable(I).
 some_candidate(C) :- candidate(C, _).
 
 % Who receives: the one the context names, else the first person of the scene.
@@ -65,7 +68,9 @@ goal(graspedBy(P, I)) :- target(C, I), request(give, C), not pour_request(C), re
 
 % Why no goal (reasoner.knowledge turns these into a GoalError).
 unmet(C, not_a_thing) :- request(_, C), not requestable(C).
-unmet(C, nothing_in_scene) :- requestable(C), not some_candidate(C).
+unmet(C, nothing_in_scene) :- requestable(C), not some_candidate(C), not fixed_only(C).
+unmet(C, cannot_be_carried) :- fixed_only(C).
+fixed_only(C) :- requestable(C), not some_candidate(C), isa(I, C), scene_thing(I).
 unmet(C, no_person) :- request(give, C), some_candidate(C), not pour_request(C), not recipient(_).
 
 #show goal/1. #show target/2. #show unmet/2.

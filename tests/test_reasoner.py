@@ -128,6 +128,8 @@ def test_request_matching_nothing_is_a_goal_error(km: KnowledgeManager) -> None:
     with pytest.raises(GoalError, match="nothing in scene 'drinks_table' is a tea") as err:
         km.infer("Give me a tea", "drinks_table", percepts("drinks_table"))
     assert err.value.exit_status == 1
+    with pytest.raises(GoalError, match="the (fridge|refrigerator) in scene 'kitchen_fridge' cannot be carried"):
+        km.infer("Bring me the fridge", "kitchen_fridge", percepts("kitchen_fridge"))
     with pytest.raises(GoalError, match="is a cup"):
         km.infer("Give me a cup", "kitchen_fridge", percepts("kitchen_fridge"))
 
