@@ -71,6 +71,7 @@ def check_kb(kb_dir: Path, scenes: list[str] | None = None, reasoner: bool = Tru
         if reasoner:
             consistent, msg = check_consistency(kb)
             (rep.notes if consistent else rep.problems).append(f"{label}: {msg}")
+        rep.problems.extend(f"{label}: {u}" for u in undeclared_terms(kb.graph))
         tr = translate(kb.graph)
         facts = set(tr.facts)
         for fact in tr.facts:
@@ -96,6 +97,20 @@ def check_kb(kb_dir: Path, scenes: list[str] | None = None, reasoner: bool = Tru
                 if missing:
                     rep.problems.append(f"{scene}: {local} has no pose ({', '.join(missing)} missing)")
     return rep
+
+
+def undeclared_terms(g: rdflib.Graph) -> list[str]:
+    """stamp: properties and classes used but never declared (typos the translation would hide)."""
+    props = {p for kind in (rdflib.OWL.ObjectProperty, rdflib.OWL.DatatypeProperty, rdflib.OWL.AnnotationProperty)
+             for p in g.subjects(RDF.type, kind)}
+    classes = set(g.subjects(RDF.type, rdflib.OWL.Class))
+    out = set()
+    for s_, p, o in g:
+        if isinstance(p, rdflib.URIRef) and p.startswith(STAMP) and p not in props:
+            out.add(f"property stamp:{str(p)[len(STAMP):]} is used but not declared")
+        if p == RDF.type and isinstance(o, rdflib.URIRef) and o.startswith(STAMP) and o not in classes:
+            out.add(f"class stamp:{str(o)[len(STAMP):]} is used but not declared")
+    return sorted(out)
 
 
 def check_rules(rules_dir: Path) -> tuple[Report, list[SolverMessage]]:

@@ -113,7 +113,8 @@ def test_kb_check_finds_missing_box_and_pose(tmp_path: Path) -> None:
         "@prefix stamp: <https://w3id.org/stamp/onto#> .\n@prefix owl: <http://www.w3.org/2002/07/owl#> .\n"
         "stamp:obj_thing a owl:NamedIndividual, stamp:Tumbler ; stamp:hasAffordance stamp:aff_nobox .\n"
         "stamp:aff_nobox a owl:NamedIndividual, stamp:WrapAffordance .\n"
-        "stamp:obj_ghost stamp:posX 1.0 .\n",
+        "stamp:obj_ghost stamp:posX 1.0 .\n"
+        "stamp:obj_typo a owl:NamedIndividual, stamp:Mugg ; stamp:posx 1.0 .\n",
         encoding="utf-8",
     )
     report = check_kb(kb, ["sloppy"], reasoner=False)
@@ -122,3 +123,4 @@ def test_kb_check_finds_missing_box_and_pose(tmp_path: Path) -> None:
     assert "aff_nobox has no box" in text
     assert "obj_thing has no pose" in text
     assert "obj_ghost has no class" in text
+    assert "class stamp:Mugg is used but not declared" in text and "property stamp:posx is used but not declared" in text
