@@ -51,6 +51,16 @@ def individual_local(constant: str) -> str:
     return constant
 
 
+def class_iri(constant: str) -> rdflib.URIRef:
+    """``hot_drink`` -> ``stamp:HotDrink``."""
+    return STAMP[class_local(constant)]
+
+
+def individual_iri(constant: str) -> rdflib.URIRef:
+    """``obj_mug`` -> ``stamp:obj_mug``."""
+    return STAMP[individual_local(constant)]
+
+
 def asp_string(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", " ") + '"'
 

@@ -12,7 +12,9 @@ import rdflib
 
 from reasoner.checks import check_kb
 from reasoner.errors import KBError
-from reasoner.facts import class_constant, class_local, individual_constant, individual_local, translate
+from reasoner.facts import (
+    class_constant, class_iri, class_local, individual_constant, individual_iri, individual_local, translate,
+)
 from reasoner.kb import STAMP, check_consistency, java_available, load_kb, parse_files, scene_names
 from reasoner.paths import kb_dir
 
@@ -68,6 +70,11 @@ def test_naming_round_trips(drinks: object) -> None:
     for name in ["obj_mug", "left_hand", "Odd-Name"]:
         assert individual_local(individual_constant(name)) == name
     assert individual_constant("Odd-Name") == '"Odd-Name"'
+    tr = translate(drinks.graph)  # type: ignore[attr-defined]
+    for const, local in tr.classes.items():
+        assert class_iri(const) == STAMP[local] and class_constant(local) == const
+    for const, local in tr.individuals.items():
+        assert individual_iri(const) == STAMP[local] and individual_constant(local) == const
 
 
 @given(st.from_regex(r"[A-Z][a-z]{1,6}([A-Z][a-z0-9]{1,6}){0,3}", fullmatch=True))
