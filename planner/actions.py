@@ -71,6 +71,51 @@ def session(files: Sequence[Path], args: Sequence[str] = ()) -> Session:
     return s
 
 
+class _Signatures(ast.Transformer):
+    """Collects ``name/arity`` of every atom a program mentions."""
+
+    def __init__(self) -> None:
+        self.found: set[tuple[str, int]] = set()
+
+    def visit_SymbolicAtom(self, node: ast.AST) -> ast.AST:  # noqa: N802 (clingo's visitor naming)
+        t = node.symbol
+        if t.ast_type == ast.ASTType.Function:
+            self.found.add((t.name, len(t.arguments)))
+        return node
+
+
+_SIGS: dict[tuple[str, ...], frozenset[tuple[str, int]]] = {}
+
+
+def signatures(files: Sequence[Path]) -> frozenset[tuple[str, int]]:
+    """The atom signatures the (parsed, cached) ``files`` mention."""
+    key = tuple(f"{f}:{f.stat().st_mtime if f.is_file() else -1}" for f in files)
+    if key not in _SIGS:
+        session(files)  # fills the parse cache (or raises RuleError)
+        v = _Signatures()
+        for f in files:
+            for stm in _PARSED.get((str(f), f.stat().st_mtime), []):
+                v(stm)
+        _SIGS[key] = frozenset(v.found)
+    return _SIGS[key]
+
+
+def add_problem(s: Session, files: Sequence[Path], init: Sequence[str], goal: Sequence[str], facts: Sequence[str]) -> None:
+    """Add ``init(F)``, ``goal(G)`` and those static facts whose predicate the rules mention.
+
+    One program text (parsing fact by fact costs more than planning a paper case); facts of
+    predicates no rule reads (the ontology's labels, boxes, ...) are left out, as they change
+    nothing.
+    """
+    wanted = {name for name, _ in signatures(files)}
+    lines = [f"init({a})." for a in init] + [f"goal({g})." for g in goal]
+    for f in facts:
+        f = f.strip().rstrip(".")
+        if f.split("(", 1)[0].strip() in wanted:
+            lines.append(f + ".")
+    s.add("\n".join(lines))
+
+
 @dataclass(frozen=True)
 class Schema:
     """One action of the library as declared: name, kind, parameter types, behavior module."""
@@ -153,8 +198,9 @@ def ground_library(
     :param facts: static facts (``isa/2``, ``suitable/2``, context)
     :param rules: the rule folder (default: the project's rules/)
     """
-    s = session([rule_file(ACTIONS_FILE, rules), rule_file(PLANNING_FILE, rules)], args=["--warn=none"])
-    s.add_facts([*(f"init({a})" for a in init), *(f"goal({g})" for g in goal), *facts])
+    files = [rule_file(ACTIONS_FILE, rules), rule_file(PLANNING_FILE, rules)]
+    s = session(files, args=["--warn=none"])
+    add_problem(s, files, init, goal, facts)
     s.ground()
     syms = s.solve_or_raise(shown=False).symbols
     pre: dict[str, list[str]] = {}

@@ -20,7 +20,7 @@ from typing import Sequence
 
 import clingo
 
-from planner.actions import ACTIONS_FILE, PLANNING_FILE, rule_file, session as make_session
+from planner.actions import ACTIONS_FILE, PLANNING_FILE, add_problem, rule_file, session as make_session
 from planner.types import Action, PlanResult, PlanStatus, Step, TaskPlan
 
 
@@ -75,11 +75,9 @@ class TaskPlanner:
     def _plan(self, init: Sequence[str], goal: Sequence[str], facts: Sequence[str], prune: bool, t_start: float) -> PlanResult:
         lim = self.limits
         stats: dict[str, float] = {"ground_s": 0.0, "solve_s": 0.0, "horizon": 0, "solve_calls": 0, "pruned": float(prune)}
-        session = make_session(
-            [rule_file(ACTIONS_FILE, self.rules), rule_file(PLANNING_FILE, self.rules)],
-            args=["--warn=none", "--heuristic=Domain", "-t", "1", "-c", f"prune_objects={int(prune)}"],
-        )
-        session.add_facts([*(f"init({a})" for a in init), *(f"goal({g})" for g in goal), *facts])
+        files = [rule_file(ACTIONS_FILE, self.rules), rule_file(PLANNING_FILE, self.rules)]
+        session = make_session(files, args=["--warn=none", "--heuristic=Domain", "-t", "1", "-c", f"prune_objects={int(prune)}"])
+        add_problem(session, files, init, goal, facts)
         stats["ground_s"] += session.ground()
         ctl = session.control
         stats["relevant_actions"] = _count(ctl, "use", 1)
