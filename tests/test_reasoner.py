@@ -190,3 +190,18 @@ def test_syntax_error_unsat_and_missing_file(tmp_path: Path) -> None:
     (rules / "social.lp").unlink()
     with pytest.raises(RuleError, match=r"missing in .*: social\.lp"):
         KnowledgeManager(rules_dir=rules)
+
+
+@pytest.mark.parametrize("scene", ["cup_table", "drinks_table", "kitchen_fridge"])
+def test_start_fixtures_follow_the_scene_layout(km: KnowledgeManager, scene: str) -> None:
+    # The hand-written percepts must stay where the scene file puts things (within 5 cm).
+    facts = set(km.ontology_facts(scene))
+    for f in percepts(scene):
+        if not f.startswith("pose("):
+            continue
+        name, x, y = f[len("pose("):].split(",")[:3]
+        want = [a for a in facts if a.startswith((f"posX({name},", f"posY({name},"))]
+        assert len(want) == 2, f"{name} has no pose in {scene}.ttl"
+        wx = int(next(a for a in want if a.startswith("posX")).split(",")[1].rstrip(")"))
+        wy = int(next(a for a in want if a.startswith("posY")).split(",")[1].rstrip(")"))
+        assert abs(int(x) - wx) <= 50 and abs(int(y) - wy) <= 50, f"{name}: fixture ({x},{y}) vs scene ({wx},{wy})"
