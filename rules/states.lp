@@ -26,6 +26,7 @@
 #const level_mm = 150.        % ... when it stands on about the same level
 #const touch_mm = 30.         % an object this close above a support stands on it
 #const person_grasp_mm = 120. % an object this close to a person's hand is held by the person
+#const grip_margin_mm = 40.   % ... or the hand this close to the object's bounds
 
 robot_hand(H) :- isa(H, robot_hand).
 person(P) :- isa(P, person).
@@ -39,15 +40,22 @@ graspedBy(H, O) :- robot_hand(H), contact(H, f1, O), contact(H, f2, O).
 holds_something(H) :- graspedBy(H, _).
 % A hand that holds nothing is empty.
 emptyHand(H) :- robot_hand(H), not holds_something(H).
-% A person holds what is at their hand (and is not a support or furniture).
-graspedBy(P, O) :- person_hand(P, _, HX, HY, HZ), centre(O, X, Y, Z), thing(O), not isa(O, furniture),
+% A person holds what their hand is at: the hand within the object's bounds (grown by a margin),
+% or near its centre when no bounds are seen -- unless furniture carries the object.
+graspedBy(P, O) :- person_hand(P, _, HX, HY, HZ), aabb(O, X0, Y0, Z0, X1, Y1, Z1), portable_thing(O),
+                   X0 - grip_margin_mm <= HX, HX <= X1 + grip_margin_mm, Y0 - grip_margin_mm <= HY,
+                   HY <= Y1 + grip_margin_mm, Z0 - grip_margin_mm <= HZ, HZ <= Z1 + grip_margin_mm.
+graspedBy(P, O) :- person_hand(P, _, HX, HY, HZ), centre(O, X, Y, Z), portable_thing(O), not aabb(O, _, _, _, _, _, _),
                    (X-HX)**2 + (Y-HY)**2 + (Z-HZ)**2 <= person_grasp_mm**2.
+portable_thing(O) :- thing(O), not isa(O, furniture), not on_furniture(O).
+on_furniture(O) :- on(O, S), isa(S, furniture).
 % Holding a tray holds what stands on it (formal serving hands over the tray with the milk).
 graspedBy(P, O) :- graspedBy(P, T), isa(T, tray), belowOf(T, O), P != O.
 
 % --- where things are ----------------------------------------------------------------------
 seen(O) :- pose(O, _, _, _, _, _, _).
 seen(O) :- rpose(O, _, _, _, _).
+seen(O) :- aabb(O, _, _, _, _, _, _).
 % Perception may report what a closed door hides (a simulator knows); it is not visible then.
 visible(O) :- seen(O), not hidden(O).
 hidden(O) :- in(O, C), closed(C).

@@ -205,3 +205,15 @@ def test_start_fixtures_follow_the_scene_layout(km: KnowledgeManager, scene: str
         wx = int(next(a for a in want if a.startswith("posX")).split(",")[1].rstrip(")"))
         wy = int(next(a for a in want if a.startswith("posY")).split(",")[1].rstrip(")"))
         assert abs(int(x) - wx) <= 50 and abs(int(y) - wy) <= 50, f"{name}: fixture ({x},{y}) vs scene ({wx},{wy})"
+
+
+def test_person_holds_what_is_in_hand(km: KnowledgeManager) -> None:
+    # The tray in the person's hand, the milk on the tray: the person holds both (case 8's goal).
+    p = [f for f in percepts("kitchen_fridge") if not f.startswith(("pose(obj_tray", "rpose(obj_tray", "aabb(obj_tray"))]
+    p += ["aabb(obj_tray,-1050,250,1000,-750,650,1025)", "aabb(obj_milk,-935,415,1025,-865,485,1220)",
+          "person_hand(obj_human,front,-900,620,1010)"]
+    s = set(km.infer_states("kitchen_fridge", p).states)
+    assert {"graspedBy(obj_human,obj_tray)", "belowOf(obj_tray,obj_milk)", "graspedBy(obj_human,obj_milk)"} <= s
+    # A cup standing on the table next to a hand is not held.
+    near = percepts("cup_table") + ["person_hand(obj_human,front,480,-290,790)"]
+    assert not any(x.startswith("graspedBy(obj_human") for x in km.infer_states("cup_table", near).states)
