@@ -51,13 +51,13 @@ def test_facts_use_the_documented_vocabulary_in_integers(scene: str) -> None:
         assert not [f for f in p.where("contact") if f.args[0] == hand]
 
 
-def test_mug_stands_on_the_table_within_reach() -> None:
+def test_cup_stands_on_the_table_within_reach() -> None:
     p = percepts("cup_table")
-    _, x, y, z, *_ = one(p, "pose", "obj_mug")
+    _, x, y, z, *_ = one(p, "pose", "obj_cup")
     assert (x, y, z) == (pytest.approx(480, abs=3), pytest.approx(-200, abs=3), pytest.approx(730, abs=3))
     table_top = one(p, "aabb", "obj_table")[6]
-    assert one(p, "aabb", "obj_mug")[3] == pytest.approx(table_top, abs=3)
-    wrap = one(p, "abox", "obj_mug", "aff_mug_wrap")
+    assert one(p, "aabb", "obj_cup")[3] == pytest.approx(table_top, abs=3)
+    wrap = one(p, "abox", "obj_cup", "aff_mug_wrap")
     assert wrap[2] < x < wrap[5] and wrap[3] < y < wrap[6]
     shoulder = one(p, "shoulder", "right_hand")[1:]
     assert math.dist(shoulder, (x, y, z + 50)) < 580  # inside the arm's reach (mm)
@@ -98,7 +98,7 @@ def test_pose_noise_is_seeded() -> None:
 
 def test_reasoner_infers_the_initial_states_of_the_cases() -> None:
     cup = states("cup_table")
-    assert {"on(obj_mug,obj_table)", "inWorkspace(obj_mug,right_hand)"} <= cup
+    assert {"on(obj_cup,obj_table)", "inWorkspace(obj_cup,right_hand)"} <= cup
     for hand in ("left_hand", "right_hand"):
         assert {f"emptyHand({hand})", f"openedHand({hand})"} <= states("cup_table")
     assert not [s for s in cup if s.startswith("graspedBy") or s.startswith("handExtended")]

@@ -36,12 +36,12 @@ def test_scene_becomes_a_spec_with_geometry(scene: str) -> None:
 
 
 def test_classes_are_closed_under_subclass_of() -> None:
-    mug = SceneSpec.from_dict(_desc("cup_table")).body("obj_mug")
+    mug = SceneSpec.from_dict(_desc("cup_table")).body("obj_cup")
     assert {"mug", "cup", "container", "object"} <= set(mug.classes)
 
 
 def test_class_level_geometry_reaches_the_individual() -> None:
-    mug = SceneSpec.from_dict(_desc("cup_table")).body("obj_mug")
+    mug = SceneSpec.from_dict(_desc("cup_table")).body("obj_cup")
     assert mug.mass == pytest.approx(0.3)
     kinds = {a.kind for a in mug.affordances}
     assert kinds == {"contain", "wrap", "grasp"}
@@ -52,9 +52,9 @@ def test_class_level_geometry_reaches_the_individual() -> None:
 
 def test_individual_values_override_class_values() -> None:
     g = load_scene_graph(kb_dir(), "cup_table")
-    g.add((STAMP.obj_mug, STAMP.massKg, rdflib.Literal(0.9)))
-    g.add((STAMP.obj_mug, STAMP.friction, rdflib.Literal(0.4)))
-    mug = SceneSpec.from_dict(_desc("cup_table", g)).body("obj_mug")
+    g.add((STAMP.obj_cup, STAMP.massKg, rdflib.Literal(0.9)))
+    g.add((STAMP.obj_cup, STAMP.friction, rdflib.Literal(0.4)))
+    mug = SceneSpec.from_dict(_desc("cup_table", g)).body("obj_cup")
     assert (mug.mass, mug.friction) == (pytest.approx(0.9), pytest.approx(0.4))
 
 

@@ -39,7 +39,7 @@ def move_through(world: World, points: Sequence[Sequence[float]], seconds: float
 
 
 def grasp_mug(world: World) -> tuple[float, float, float]:
-    x, y, z = world.affordance_world("obj_mug", "wrap")[0]
+    x, y, z = world.affordance_world("obj_cup", "wrap")[0]
     assert move_through(world, [(x - 0.16, y, z + 0.05), (x - 0.12, y, z)]).ok
     assert move_through(world, [(x - 0.12 + 0.03 * k, y, z) for k in range(1, 5)]).ok
     return x, y, z
@@ -49,17 +49,17 @@ def test_grasp_by_the_wrap_part_lifts_the_mug() -> None:
     with World(spec("cup_table"), seed=0) as world:
         x, y, z = grasp_mug(world)
         res = world.close_hand(HAND)
-        assert res.ok and world.held_by(HAND) == "obj_mug", res.message
+        assert res.ok and world.held_by(HAND) == "obj_cup", res.message
         touching = {(f.args[1], f.args[2]) for f in world.perceive().where("contact") if f.args[0] == HAND}
-        assert touching == {("f1", "obj_mug"), ("f2", "obj_mug")}
-        z0 = world.body_pose("obj_mug")[0][2]
+        assert touching == {("f1", "obj_cup"), ("f2", "obj_cup")}
+        z0 = world.body_pose("obj_cup")[0][2]
         assert move_through(world, [(x, y, z + 0.04 * k) for k in range(1, 5)]).ok
-        assert world.body_pose("obj_mug")[0][2] - z0 > 0.12
+        assert world.body_pose("obj_cup")[0][2] - z0 > 0.12
         assert world.sim_time > 3.0  # simulated seconds were spent, not teleports
         world.open_hand(HAND)
         assert world.held_by(HAND) is None
         world.step_seconds(1.0)
-        assert world.body_pose("obj_mug")[0][2] < z0 + 0.02  # released: it fell back to the table
+        assert world.body_pose("obj_cup")[0][2] < z0 + 0.02  # released: it fell back to the table
 
 
 def test_closing_on_nothing_holds_nothing() -> None:
@@ -71,7 +71,7 @@ def test_closing_on_nothing_holds_nothing() -> None:
 
 def test_grasp_constraint_needs_both_fingers() -> None:
     with World(spec("cup_table"), seed=0) as world:
-        x, y, z = world.affordance_world("obj_mug", "wrap")[0]
+        x, y, z = world.affordance_world("obj_cup", "wrap")[0]
         # tool 4 cm beside the mug's centre: one finger closes on the wall, the other on air
         assert move_through(world, [(x - 0.16, y + 0.075, z + 0.05), (x - 0.12, y + 0.075, z)]).ok
         assert move_through(world, [(x - 0.12 + 0.03 * k, y + 0.075, z) for k in range(1, 5)]).ok

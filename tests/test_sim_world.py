@@ -82,17 +82,17 @@ def test_save_and_restore_state() -> None:
     with World(spec("cup_table")) as world:
         sid = world.save_state()
         world.set_joint_positions(("base_x",), (0.5,))
-        world.client.resetBasePositionAndOrientation(world.body_id("obj_mug"), (0.6, 0.0, 0.9), (0, 0, 0, 1))
+        world.client.resetBasePositionAndOrientation(world.body_id("obj_cup"), (0.6, 0.0, 0.9), (0, 0, 0, 1))
         world.restore_state(sid)
         assert world.joint_positions(("base_x",)) == (pytest.approx(0.0, abs=1e-6),)
-        assert world.body_pose("obj_mug")[0][0] == pytest.approx(0.48, abs=0.005)
+        assert world.body_pose("obj_cup")[0][0] == pytest.approx(0.48, abs=0.005)
 
 
 def test_randomization_is_seeded_and_small() -> None:
     poses = []
     for seed in (3, 3, 4):
         with World(spec("cup_table"), seed=seed, randomize=1.0) as world:
-            poses.append(world.body_pose("obj_mug")[0])
+            poses.append(world.body_pose("obj_cup")[0])
             assert world.body_pose("obj_table")[0][:2] == pytest.approx((0.75, 0.0))  # furniture stays
     assert poses[0] == pytest.approx(poses[1]) and poses[0] != pytest.approx(poses[2])
     assert math.dist(poses[0][:2], (0.48, -0.20)) < 0.045
@@ -143,6 +143,6 @@ def test_render_is_a_picture_of_the_scene(tmp_path: Path) -> None:
 
 def test_two_worlds_do_not_share_bodies() -> None:
     with World(spec("cup_table")) as a, World(spec("kitchen_fridge")) as b:
-        assert "obj_mug" in a.names() and "obj_mug" not in b.names()
+        assert "obj_cup" in a.names() and "obj_cup" not in b.names()
         a.set_joint_positions(("base_x",), (1.0,))
         assert b.joint_positions(("base_x",)) == (pytest.approx(0.0, abs=1e-6),)
