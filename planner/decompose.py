@@ -10,6 +10,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Iterable, Sequence
 
+import clingo
+
 from planner.actions import ACTIONS_FILE, DECOMPOSE_FILE, read_schemas, rule_file, session, split_atom
 from planner.types import PrimitiveStep, TaskPlan
 
@@ -43,6 +45,13 @@ def decompose(
     prims: dict[tuple[int, int], tuple[str, str]] = {}
     cons: dict[tuple[int, int], list[tuple[str, str]]] = {}
     nodes: dict[int, list[tuple[int, int, str]]] = {}
+    observable = {str(x.arguments[0]) for x in syms if x.match("observable", 1)}
+    conds: dict[tuple[str, str], list[str]] = {}
+    for sym in syms:
+        if sym.name in ("pre", "npre", "add", "del") and len(sym.arguments) == 2:
+            f = sym.arguments[1]
+            if f.type is clingo.SymbolType.Function and f.name in observable:
+                conds.setdefault((sym.name, str(sym.arguments[0])), []).append(str(f))
     for sym in syms:
         if sym.match("prim", 4):
             t, k = sym.arguments[0].number, sym.arguments[1].number
@@ -67,6 +76,10 @@ def decompose(
                 step=t,
                 compound=roots[t],
                 path=_path(nodes.get(t, []), atom),
+                pre=tuple(sorted(conds.get(("pre", atom), []))),
+                npre=tuple(sorted(conds.get(("npre", atom), []))),
+                add=tuple(sorted(conds.get(("add", atom), []))),
+                delete=tuple(sorted(conds.get(("del", atom), []))),
             )
         )
     return out

@@ -87,6 +87,11 @@ class PrimitiveStep:
     step: int = 0
     compound: str = ""
     path: tuple[str, ...] = ()
+    # preconditions and effects over observable fluents (CheckPrecondition / CheckEffect)
+    pre: tuple[str, ...] = ()
+    npre: tuple[str, ...] = ()
+    add: tuple[str, ...] = ()
+    delete: tuple[str, ...] = ()
 
     def __str__(self) -> str:
         return f"{self.name}({','.join(self.args)})"
@@ -100,6 +105,10 @@ class PrimitiveStep:
             "constraints": [{"key": k, "value": v} for k, v in self.constraints],
             "step": self.step,
             "compound": self.compound,
+            "pre": list(self.pre),
+            "pre_not": list(self.npre),
+            "add": list(self.add),
+            "delete": list(self.delete),
         }
 
 

@@ -6,7 +6,8 @@
 % Outputs: schema/2 (Name, compound|primitive), param/3 (Name, Index, Type), plannable/1,
 %          behavior/2 (primitive Name, behavior module), fluent/2 (Name, Arity),
 %          action/2 (Instance, Name), pre/2, npre/2 (negative precondition), add/2, del/2,
-%          decompose/3 (Instance, Order, SubInstance), derived/2, derived/3, inherits/2, uses/2.
+%          decompose/3 (Instance, Order, SubInstance), derived/2, derived/3, inherits/2, uses/2,
+%          observable/1 (fluent names perception can tell), about/2, anchor/1 (object relevance).
 %
 % How to read an action (PDDL style, one block per action):
 %   action(hold_object(H,O,P), hold_object) :- <typed parameters>.     the instances
@@ -84,6 +85,11 @@ fl(F) :- derived(F, _, _).  fl(G) :- derived(_, G, _).  fl(G) :- derived(_, _, G
 % things every plan may involve, whatever the goal: the hands, the places, the people
 anchor(X) :- hand(X).  anchor(X) :- place(X).
 
+% the fluents perception can tell (the executive checks a primitive's preconditions and effects
+% on these only; baseAt and armAt are the planner's own bookkeeping)
+observable(openedHand). observable(emptyHand). observable(graspedBy). observable(on). observable(in).
+observable(obstruct).   observable(opened).    observable(belowOf).   observable(inContGeneric).
+
 % ---------------------------------------------------------------- behavior modules ---------
 behavior(approach_arm, "ApproachToObject").   behavior(move_arm, "ApproachToObject").
 behavior(approach_base, "MoveBase").          behavior(move_base, "MoveBase").
@@ -108,6 +114,7 @@ schema(approach_arm, primitive). param(approach_arm, 1, hand). param(approach_ar
 action(approach_arm(H,O,P), approach_arm) :- expand(approach_arm(H,O,P)).
 pre(A, openedHand(H)) :- action(A, approach_arm), A = approach_arm(H,O,P).
 pre(A, baseAt(P))     :- action(A, approach_arm), A = approach_arm(H,O,P).
+pre(A, emptyHand(H))  :- action(A, approach_arm), A = approach_arm(H,O,P).
 add(A, armAt(H,O))    :- action(A, approach_arm), A = approach_arm(H,O,P).
 
 % 2 approach_base(P): drive the base to approach place P
@@ -119,6 +126,7 @@ del(A, baseAt(Q)) :- action(A, approach_base), A = approach_base(P), place(Q), Q
 % 4 close_door(H, C): swing the door of C shut with the hand on its handle
 schema(close_door, primitive). param(close_door, 1, hand). param(close_door, 2, container).
 action(close_door(H,C), close_door) :- expand(close_door(H,C)).
+pre(A, graspedBy(H,C)) :- action(A, close_door), A = close_door(H,C).
 del(A, opened(C)) :- action(A, close_door), A = close_door(H,C).
 
 % 5 close_hand(H): close the gripper
@@ -141,6 +149,7 @@ del(A, baseAt(Q)) :- action(A, move_base), A = move_base(P), place(Q), Q != P, n
 % 12 open_door(H, C): swing the door of C open with the hand on its handle
 schema(open_door, primitive). param(open_door, 1, hand). param(open_door, 2, container).
 action(open_door(H,C), open_door) :- expand(open_door(H,C)).
+pre(A, graspedBy(H,C)) :- action(A, open_door), A = open_door(H,C).
 add(A, opened(C)) :- action(A, open_door), A = open_door(H,C).
 
 % 13 open_hand(H): open the gripper (planned before a grasp when the hand is closed)
@@ -180,6 +189,7 @@ del(A, graspedBy(H,O)) :- action(A, putin_object), A = putin_object(H,O,C).
 schema(putup_object, primitive). param(putup_object, 1, hand). param(putup_object, 2, object).
 param(putup_object, 3, object). param(putup_object, 4, place).
 action(putup_object(H,O,T,P), putup_object) :- expand(putup_object(H,O,T,P)).
+pre(A, graspedBy(H,O)) :- action(A, putup_object), A = putup_object(H,O,T,P).
 add(A, on(O,T))        :- action(A, putup_object), A = putup_object(H,O,T,P).
 add(A, belowOf(T,O))   :- action(A, putup_object), A = putup_object(H,O,T,P).
 del(A, graspedBy(H,O)) :- action(A, putup_object), A = putup_object(H,O,T,P).
@@ -202,6 +212,7 @@ del(A, obstruct(X,O))   :- action(A, relocate_obstacle), A = relocate_obstacle(H
 schema(transfer_object, primitive). param(transfer_object, 1, hand). param(transfer_object, 2, object).
 param(transfer_object, 3, person).
 action(transfer_object(H,O,P), transfer_object) :- expand(transfer_object(H,O,P)).
+pre(A, graspedBy(H,O)) :- action(A, transfer_object), A = transfer_object(H,O,P).
 add(A, graspedBy(P,O)) :- action(A, transfer_object), A = transfer_object(H,O,P).
 del(A, graspedBy(H,O)) :- action(A, transfer_object), A = transfer_object(H,O,P).
 

@@ -66,3 +66,13 @@ def test_tray_serving_transfers_the_tray() -> None:
     t = [p for p in ps if p.name == "transfer_object"][0]
     assert t.args == ("right_hand", "obj_tray", "obj_human") and t.constraints == (("target_object", "obj_tray"),)
     assert "putup_object" in [p.name for p in ps]
+
+
+def test_primitives_carry_observable_conditions_only() -> None:
+    ps = prims("kitchen_fridge_replan")
+    t = [p for p in ps if p.name == "transfer_object"][0]
+    assert t.pre == ("graspedBy(right_hand,obj_milk)",) and t.add == ("graspedBy(obj_human,obj_milk)",)
+    r = ps[0]
+    assert r.name == "relocate_obstacle" and r.delete == ("obstruct(obj_juice,obj_milk)",)
+    everything = [a for p in ps for a in (*p.pre, *p.npre, *p.add, *p.delete)]
+    assert not any(a.startswith(("baseAt(", "armAt(")) for a in everything)
