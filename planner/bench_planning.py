@@ -13,9 +13,10 @@ import multiprocessing as mp
 import platform
 import statistics
 import time
+import tempfile
 import tomllib
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 from planner import pddl
 from planner.kitchen_gen import kitchen
@@ -70,11 +71,13 @@ def per_case(trials: int, rules: str | None) -> list[dict[str, Any]]:
     return rows
 
 
-def scaling(trials: int, rules: str | None, timeout: float) -> list[dict[str, Any]]:
+def scaling(
+    trials: int, rules: str | None, timeout: float, sizes: Sequence[int] = SIZES, depths: Sequence[int] = DEPTHS
+) -> list[dict[str, Any]]:
     rows = []
-    out = Path("/tmp") / "stamp_bench_pddl"
-    for n in SIZES:
-        for d in DEPTHS:
+    out = Path(tempfile.mkdtemp(prefix="stamp_bench_pddl_"))
+    for n in sizes:
+        for d in depths:
             p = kitchen(n, d, seed=0)
             times, length = [], None
             for _ in range(trials):
@@ -91,14 +94,21 @@ def scaling(trials: int, rules: str | None, timeout: float) -> list[dict[str, An
     return rows
 
 
-def run_bench(trials: int = 50, json_path: str | None = None, rules: str | None = None, timeout: float = 20.0) -> dict[str, Any]:
-    """Run both parts, print the figures, write the JSON of DESIGN.md."""
+def run_bench(
+    trials: int = 50, json_path: str | None = None, rules: str | None = None, timeout: float = 20.0,
+    sizes: Sequence[int] = SIZES, depths: Sequence[int] = DEPTHS,
+) -> dict[str, Any]:
+    """Run both parts, print the figures, write the JSON of DESIGN.md.
+
+    :param trials: runs per case (the scaling rows take the median of 3)
+    :param timeout: seconds the external planner may take per problem
+    """
     result = {
         "kind": "planning",
         "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": mp.cpu_count()},
         "external": "pyperplan (gbf, hff) on the ground STRIPS export",
         "per_case": per_case(trials, rules),
-        "scaling": scaling(3, rules, timeout),
+        "scaling": scaling(3, rules, timeout, sizes, depths),
     }
     if json_path:
         Path(json_path).parent.mkdir(parents=True, exist_ok=True)

@@ -130,3 +130,9 @@ def test_object_pruning_falls_back_to_the_complete_search() -> None:
     assert r.solved and r.plan is not None and "pruned_attempt_s" in r.stats
     assert len(r.plan) == 4  # put a cup down (into the fridge it opens) or hand it over, then the milk
     simulate(init, list(p.goal), facts, r.plan.as_strings())
+
+
+def test_memory_limit_is_not_a_proof() -> None:
+    init, goal, facts = problem("kitchen_fridge_tray")
+    r = plan(init, goal, facts, limits=Limits(memory_mb=1))
+    assert r.status is PlanStatus.UNSOLVABLE_INCOMPLETELY and "memory" in r.reason
