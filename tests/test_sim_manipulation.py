@@ -62,6 +62,22 @@ def test_grasp_by_the_wrap_part_lifts_the_mug() -> None:
         assert world.body_pose("obj_cup")[0][2] < z0 + 0.02  # released: it fell back to the table
 
 
+def test_held_object_follows_teleports_and_state_restores() -> None:
+    with World(spec("cup_table"), seed=0) as world:
+        x, y, z = grasp_mug(world)
+        world.close_hand(HAND)
+        sid = world.save_state()
+        cup_before = world.body_pose("obj_cup")[0]
+        q = world.ik(HAND, (x - 0.05, y + 0.05, z + 0.15), APPROACH_X)
+        assert q is not None
+        world.set_joint_positions(ARM_JOINTS[HAND], q)  # a planning probe: no physics
+        moved = world.body_pose("obj_cup")[0]
+        assert moved[2] - cup_before[2] == pytest.approx(0.15, abs=0.01)
+        world.restore_state(sid)
+        assert world.body_pose("obj_cup")[0] == pytest.approx(cup_before, abs=1e-4)
+        assert world.held_by(HAND) == "obj_cup"
+
+
 def test_closing_on_nothing_holds_nothing() -> None:
     with World(spec("cup_table"), seed=0) as world:
         res = world.close_hand(HAND)
@@ -96,35 +112,39 @@ def test_base_moves_at_most_at_its_speed_limit() -> None:
         assert world.joint_positions(("base_x",))[0] == pytest.approx(0.8, abs=0.01)
 
 
-def test_tilting_the_coffee_pot_pours_into_the_mug() -> None:
+@pytest.mark.parametrize("drink,cup", [("obj_coffee", "obj_mug"), ("obj_juice", "obj_glass")])
+def test_tilting_a_package_over_a_cup_pours_into_it(drink: str, cup: str) -> None:
+    """Carry the package upright over the cup, then tilt it about its spout's rim for three seconds."""
     with World(spec("drinks_table"), seed=0) as world:
         c = world.client
-        pot = world.body_id("obj_coffee")
-        inertial = c.getDynamicsInfo(pot, -1)[3:5]
-        mug, _, size = world.affordance_world("obj_mug", "contain")
-        spout = world.built("obj_coffee").spec.affordances
-        lip_local = next(a for a in spout if a.kind == "pour").pose.xyz
-        lip_local = (lip_local[0] + 0.011, 0.0, lip_local[2])  # the rim edge of the spout
-        target = (mug[0], mug[1] - 0.01, mug[2] + size[2] / 2 + 0.05)
-        p0, q0 = world.body_pose("obj_coffee")
-        cid = c.createConstraint(pot, -1, -1, -1, bullet.JOINT_FIXED, (0, 0, 0), (0, 0, 0), p0)
+        body = world.body_id(drink)
+        inertial = c.getDynamicsInfo(body, -1)[3:5]
+        centre, _, size = world.affordance_world(cup, "contain")
+        spout = next(a for a in world.built(drink).spec.affordances if a.kind == "pour")
+        lip_local = (spout.pose.xyz[0] + spout.size[0] / 2, 0.0, spout.pose.xyz[2])  # the rim edge of the spout
+        p0, q0 = world.body_pose(drink)
+        d = bullet.rotate(q0, (1.0, 0.0, 0.0))  # the spout's direction on the table
+        n = math.hypot(d[0], d[1])
+        d = (d[0] / n, d[1] / n)
+        axis = (-d[1], d[0], 0.0)  # tilting about it lowers the spout
+        target = (centre[0] - 0.01 * d[0], centre[1] - 0.01 * d[1], centre[2] + size[2] / 2 + 0.05)
+        cid = c.createConstraint(body, -1, -1, -1, bullet.JOINT_FIXED, (0, 0, 0), (0, 0, 0), p0)
 
         def hold(theta: float, lip: Sequence[float]) -> None:
-            q = bullet.multiply((0, 0, 0), bullet.quat_from_rpy((-theta, 0, 0)), (0, 0, 0), q0)[1]
+            s = math.sin(theta / 2)
+            q = bullet.multiply((0, 0, 0), (axis[0] * s, axis[1] * s, 0.0, math.cos(theta / 2)), (0, 0, 0), q0)[1]
             off = bullet.rotate(q, lip_local)
             p = (lip[0] - off[0], lip[1] - off[1], lip[2] - off[2])
-            cp, cq = bullet.multiply(p, q, *inertial)
-            c.changeConstraint(cid, cp, cq, maxForce=200)
+            c.changeConstraint(cid, *bullet.multiply(p, q, *inertial), maxForce=200)
             world.step()
 
         start = bullet.multiply(p0, q0, lip_local, (0, 0, 0, 1))[0]
-        for k in range(241):  # carry the pot up and over, upright
-            a = k / 240
-            hold(0.0, [s + a * (t - s) for s, t in zip(start, target)])
-        for k in range(721):  # tilt it about the spout over three seconds
+        for k in range(241):  # up and over, upright
+            hold(0.0, [s + k / 240 * (t - s) for s, t in zip(start, target)])
+        for k in range(721):  # tilt about the spout
             hold(math.radians(125) * k / 720, target)
         world.step_seconds(1.5)
-        assert world.liquid_fraction("obj_coffee", "obj_mug") >= 0.9
-        assert world.spill_fraction("obj_coffee") <= 0.1
-        counts = {f.args[1]: f.args[2] for f in world.perceive().where("particles") if f.args[0] == "obj_coffee"}
-        assert counts["obj_mug"] >= 0.9 * sum(counts.values())
+        assert world.liquid_fraction(drink, cup) >= 0.9
+        assert world.spill_fraction(drink) <= 0.1
+        counts = {f.args[1]: f.args[2] for f in world.perceive().where("particles") if f.args[0] == drink}
+        assert counts[cup] >= 0.9 * sum(counts.values())
