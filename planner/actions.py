@@ -100,6 +100,15 @@ def signatures(files: Sequence[Path]) -> frozenset[tuple[str, int]]:
     return _SIGS[key]
 
 
+_NAMES: dict[frozenset[tuple[str, int]], frozenset[str]] = {}
+
+
+def _names(sigs: frozenset[tuple[str, int]]) -> frozenset[str]:
+    if sigs not in _NAMES:
+        _NAMES[sigs] = frozenset(n for n, _ in sigs)
+    return _NAMES[sigs]
+
+
 def add_problem(s: Session, files: Sequence[Path], init: Sequence[str], goal: Sequence[str], facts: Sequence[str]) -> None:
     """Add ``init(F)``, ``goal(G)`` and those static facts whose predicate the rules mention.
 
@@ -107,7 +116,7 @@ def add_problem(s: Session, files: Sequence[Path], init: Sequence[str], goal: Se
     predicates no rule reads (the ontology's labels, boxes, ...) are left out, as they change
     nothing.
     """
-    wanted = {name for name, _ in signatures(files)}
+    wanted = _names(signatures(files))
     lines = [f"init({a})." for a in init] + [f"goal({g})." for g in goal]
     for f in facts:
         f = f.strip().rstrip(".")

@@ -36,4 +36,6 @@ def test_domain_is_strips(tmp_path: Path) -> None:
     d, _ = pddl.write(tmp_path, *problem("kitchen_fridge_replan"))
     text = d.read_text()
     assert "(:action relocate_obstacle__right_hand__obj_juice__obj_milk__obj_fridge" in text
-    assert "forall" not in text and "(not (not_" in text or "not_obstruct" in text
+    assert "forall" not in text and "exists" not in text and "when" not in text
+    # the negative precondition of takeout_object became a positive one on its complement
+    assert "(not_obstruct obj_juice obj_milk)" in text
