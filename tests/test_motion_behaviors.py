@@ -41,25 +41,25 @@ def cup_world():
 
 
 def _grasp_mug(w: World, bm: BehaviorManager, cons=(("affordance", "wrap"),)) -> None:
-    res = step(w, bm, "approach_arm", ["right_hand", "obj_mug"], list(cons))
-    centre, _, size = w.affordance_world("obj_mug", "wrap")
+    res = step(w, bm, "approach_arm", ["right_hand", "obj_cup"], list(cons))
+    centre, _, size = w.affordance_world("obj_cup", "wrap")
     tool = np.asarray(w.tool_pose("right_hand")[0])
     assert np.all(np.abs(tool - np.asarray(centre)) <= np.asarray(size) / 2 + 0.01), "tool not inside the wrap box"
     assert res.details["grasp"]
-    step(w, bm, "close_hand", ["right_hand", "obj_mug"])
-    assert w.held_by("right_hand") == "obj_mug"
+    step(w, bm, "close_hand", ["right_hand", "obj_cup"])
+    assert w.held_by("right_hand") == "obj_cup"
 
 
 def test_wrap_grasp_then_handle_first_transfer(cup_world):
     w = cup_world
     bm = BehaviorManager(w)
-    z0 = w.body_pose("obj_mug")[0][2]
+    z0 = w.body_pose("obj_cup")[0][2]
     _grasp_mug(w, bm)
-    res = step(w, bm, "transfer_object", ["right_hand", "obj_mug", "obj_human"], [("affordance", "grasp")])
-    assert w.held_by("right_hand") == "obj_mug"
-    mug = np.asarray(w.body_pose("obj_mug")[0])
+    res = step(w, bm, "transfer_object", ["right_hand", "obj_cup", "obj_human"], [("affordance", "grasp")])
+    assert w.held_by("right_hand") == "obj_cup"
+    mug = np.asarray(w.body_pose("obj_cup")[0])
     assert mug[2] > z0 + 0.05  # lifted and carried
-    handle = np.asarray(w.affordance_world("obj_mug", "grasp")[0])
+    handle = np.asarray(w.affordance_world("obj_cup", "grasp")[0])
     person = np.asarray(w.body_pose("obj_human")[0])
     a = math.atan2(*(handle - mug)[1::-1]) - math.atan2(*(person - mug)[1::-1])
     assert abs(math.degrees(math.remainder(a, 2 * math.pi))) <= 20.0
@@ -70,12 +70,12 @@ def test_dual_arm_transfer_ends_with_both_grippers_at_the_goal(cup_world):
     w = cup_world
     bm = BehaviorManager(w)
     _grasp_mug(w, bm, ())
-    res = step(w, bm, "transfer_object", ["right_hand", "obj_mug", "obj_human"], [("robot_group", "dual_arm")])
+    res = step(w, bm, "transfer_object", ["right_hand", "obj_cup", "obj_human"], [("robot_group", "dual_arm")])
     assert len(res.details["joints"]) == 12  # one joint space for both arms
-    mug = np.asarray(w.body_pose("obj_mug")[0])
+    mug = np.asarray(w.body_pose("obj_cup")[0])
     for hand in ("left_hand", "right_hand"):
         assert np.linalg.norm(np.asarray(w.tool_pose(hand)[0]) - mug) < 0.16, hand
-    assert w.held_by("right_hand") == "obj_mug"
+    assert w.held_by("right_hand") == "obj_cup"
 
 
 def test_delivery_to_the_extended_hand(cup_world):
@@ -83,11 +83,11 @@ def test_delivery_to_the_extended_hand(cup_world):
     w.set_person_hand("obj_human", "right", True)
     bm = BehaviorManager(w)
     _grasp_mug(w, bm, ())
-    step(w, bm, "transfer_object", ["right_hand", "obj_mug", "obj_human"], [("goal_position", "person_hand")])
+    step(w, bm, "transfer_object", ["right_hand", "obj_cup", "obj_human"], [("goal_position", "person_hand")])
     hand = world_view(w).person_hands["obj_human"]["right"]
-    gap = min(p[8] for p in w.client.getClosestPoints(w.body_id("obj_mug"), w.body_id("obj_human"), 0.2))
+    gap = min(p[8] for p in w.client.getClosestPoints(w.body_id("obj_cup"), w.body_id("obj_human"), 0.2))
     assert gap <= 0.05
-    assert np.linalg.norm(np.asarray(w.body_pose("obj_mug")[0]) - np.asarray(hand)) < 0.09
+    assert np.linalg.norm(np.asarray(w.body_pose("obj_cup")[0]) - np.asarray(hand)) < 0.09
 
 
 def test_move_base_arrives_within_2cm_and_2deg(cup_world):
@@ -105,16 +105,16 @@ def test_infeasible_requests_fail_with_their_reason(cup_world):
     w = cup_world
     bm = BehaviorManager(w)
     wv = world_view(w)
-    not_held = bm.plan(build_message("transfer_object", ["right_hand", "obj_mug", "obj_human"], [], wv))
+    not_held = bm.plan(build_message("transfer_object", ["right_hand", "obj_cup", "obj_human"], [], wv))
     assert not not_held.ok and not_held.reason == "object not held"
     # perception says the mug is 1.5 m further away: out of the arm's reach for every candidate
-    mug = wv.objects["obj_mug"]
+    mug = wv.objects["obj_cup"]
     shift = np.array([1.5, 0.0, 0.0])
     moved = replace(mug, pose=replace(mug.pose, xyz=tuple(np.asarray(mug.pose.xyz) + shift)),
                     box=(tuple(np.asarray(mug.box[0]) + shift), tuple(np.asarray(mug.box[1]) + shift)),
                     affordances=tuple(replace(a, pose=replace(a.pose, xyz=tuple(np.asarray(a.pose.xyz) + shift))) for a in mug.affordances))
-    far_view = replace(wv, objects={**wv.objects, "obj_mug": moved})
-    far = bm.plan(build_message("approach_arm", ["left_hand", "obj_mug"], [], far_view))
+    far_view = replace(wv, objects={**wv.objects, "obj_cup": moved})
+    far = bm.plan(build_message("approach_arm", ["left_hand", "obj_cup"], [], far_view))
     assert not far.ok and far.reason in ("no IK solution", "goal in collision")
-    missing = bm.plan(build_message("approach_arm", ["left_hand", "obj_mug"], [("affordance", "spout")], wv))
+    missing = bm.plan(build_message("approach_arm", ["left_hand", "obj_cup"], [("affordance", "spout")], wv))
     assert not missing.ok and "no spout affordance" in missing.reason

@@ -16,7 +16,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_axis, rot_z, side_grasp, wrap_angle, yaw_of
+from planner.motion.geometry import matrix_from_quat, matrix_from_rpy, quat_from_matrix, rot_axis, rot_z, side_grasp, wrap_angle, yaw_of
 from planner.motion.message import BehaviorMessage, ObjectMsg
 from planner.motion.ompl_backend import PlanOptions
 from planner.motion.plan_util import (GOAL_COLLISION, NO_IK, NO_PATH, NOT_HELD, Ctx, MotionResult, Recorder, Step,
@@ -94,7 +94,9 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
     aff = obj.affordance(msg.target_affordance) if msg.target_affordance else None
     if msg.target_affordance and aff is None:
         return rec.fail(f"{obj.name} has no {msg.target_affordance} affordance")
-    centre = np.asarray(aff.pose.xyz) if aff else _centre(obj)
+    # no named part: the frontal grasp still closes on the part made for wrapping, if the object has one
+    body = aff or obj.affordance("wrap")
+    centre = np.asarray(body.pose.xyz) if body else _centre(obj)
     shoulder = np.asarray(ctx.shoulder(hand))
     if aff is not None and aff.kind == "grasp":  # a handle: come from outside, towards the object's centre
         base_yaw = yaw_of(_centre(obj) - centre)
@@ -220,11 +222,14 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
         else:  # hold it out pointing at the person, or as it is held now
             ahead = wrap_angle(yaw_of(person - point) - yaw_of(m_tool[:, 2]))
             turns = [ahead, ahead / 2, 0.0, ahead + 0.3, ahead - 0.3]
-        for t in turns:
+        for rank, t in enumerate(turns):
             r = rot_z(t)
-            cands.append((r @ m_tool, point + r @ rel))
+            cands.append((rank, r @ m_tool, point + r @ rel))
     if baseline:
-        cands.sort(key=lambda c: tuple(c[1]))
+        cands.sort(key=lambda c: tuple(c[2]))
+    elif msg.robot_group.startswith("dual"):
+        cands.sort(key=lambda c: c[0])  # the side hold at every point before any other turn
+    cands = [(m, p) for _, m, p in cands]
     names = arm_joints(hand)
     lifted = lift(ctx, rec, msg, hand, names, held)
     if lifted is None:
@@ -278,7 +283,7 @@ def _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps) -> Moti
     reason = NO_IK
     for m, p in cands:
         rec.candidates += 1
-        q1 = ctx.ik(hand, p, quat_from_matrix(m), seeds=[q_up])
+        q1 = ctx.ik(hand, p, quat_from_matrix(m), seeds=[q_up], quick=True)
         if q1 is None:
             continue
         far = m[:, 2].copy()
@@ -439,7 +444,8 @@ def move_arm(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool =
 
 
 # --- PourObject -------------------------------------------------------------------------------------
-POUR_TILT = math.radians(125.0)
+POUR_TILT = math.radians(130.0)
+POUR_SPEED = 0.15  # tilt slowly: the drink runs out gradually and lands in the target
 POUR_WAIT_S = 2.0  # let the drink run out before tilting back
 
 
@@ -453,67 +459,101 @@ def _pose_chain(ctx: Ctx, hand: str, names: tuple[str, ...], q0: tuple[float, ..
     return path
 
 
+def _pour_frames(src: ObjectMsg, lip_w: np.ndarray, top: np.ndarray, turn: float, lip: float, tool: tuple, n: int = 8):
+    """Tool poses tilting ``src`` so its lip ends just above ``top`` (the target's opening).
+
+    The object turns by ``turn`` about the vertical, then tips about the horizontal axis that
+    lowers its lip side; the lip descends onto the pour point during the first 60% of the tilt.
+    """
+    op = np.asarray(src.pose.xyz)
+    r_obj = matrix_from_rpy(src.pose.rpy)
+    lip_o = r_obj.T @ (lip_w - op)  # the lip in the object frame
+    d = lip_w - op
+    d[2] = 0.0
+    if np.linalg.norm(d) < 1e-3:  # no spout: pour over its rim towards the target
+        d = top - op
+        d[2] = 0.0
+    d /= np.linalg.norm(d)
+    rz = rot_z(turn)
+    d_t = rz @ d
+    axis = np.cross([0.0, 0.0, 1.0], d_t)
+    m_tool = matrix_from_quat(tool[1])
+    rel_p = r_obj.T @ (np.asarray(tool[0]) - op)
+    rel_r = r_obj.T @ m_tool
+    pour_point = top + np.array([0.0, 0.0, lip])
+    out = []
+    for k in range(n + 1):
+        th = POUR_TILT * k / n
+        s_k = min(1.0, k / (0.6 * n))
+        r_k = rot_axis(axis, th) @ rz @ r_obj
+        lip_k = pour_point + np.array([0.0, 0.0, 0.07 * (1 - s_k)]) - d_t * (0.06 * (1 - s_k))
+        o_k = lip_k - r_k @ lip_o
+        out.append(_pose_of(r_k @ rel_r, o_k + r_k @ rel_p))
+    return out
+
+
 def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
-    """Hold the drink's mouth over the target's contain box and tilt it there, then tilt back."""
+    """Bring the held drink's lip over the target's contain box and tilt it there, then tilt back."""
     rec = Recorder("PourObject", opts)
     hand, held = msg.hand or "left_hand", msg.held_object
     dest = msg.destination
-    if not held:
+    src = msg.target_object
+    if not held or src is None or src.name != held:
         return rec.fail(NOT_HELD)
     if dest is None:
         return rec.fail("no container to pour into")
     box = dest.affordance("contain")
     if box is None:
         return rec.fail(f"{dest.name} has no contain affordance")
-    src = msg.target_object if msg.target_object and msg.target_object.name == held else None
-    tp, tq = ctx.tool_pose(hand)
-    m_tool = matrix_from_quat(tq)
-    op = np.asarray(src.pose.xyz if src else tp)
-    half_h = 0.5 * (src.box[1][2] - src.box[0][2]) if src else 0.06
-    mouth_rel = np.array([0.0, 0.0, half_h])  # the opening, from the held object's centre (upright)
-    rel_tool = m_tool.T @ (np.asarray(tp) - op)  # object centre -> tool, in the tool frame
+    spout = src.affordance("pour")
+    if spout is not None:
+        lip_w = np.asarray(spout.pose.xyz)
+    else:
+        c = src.affordance("contain")
+        lip_w = np.asarray(c.pose.xyz) + np.array([0, 0, c.size[2] / 2]) if c else np.array([*src.pose.xyz[:2], src.box[1][2]])
     top = np.asarray(box.pose.xyz) + np.array([0.0, 0.0, box.size[2] / 2])
     names = arm_joints(hand)
     lifted = lift(ctx, rec, msg, hand, names, held)
     if lifted is None:
         return rec.fail("cannot lift the object off its support")
     q_up = lifted[-1]
-    valid = ctx.validity(names, held=[held])
-    home = yaw_of(np.asarray(tp)[:2] - top[:2])  # pour from the robot's side of the target
+    with ctx.assume(names, q_up, {}):
+        tool = ctx.tool_pose(hand)
+    src_up = replace(src, pose=replace(src.pose, xyz=(src.pose.xyz[0], src.pose.xyz[1], src.pose.xyz[2] + LIFT_M)))
+    lip_up = lip_w + np.array([0.0, 0.0, LIFT_M])
+    d = lip_w[:2] - np.asarray(src.pose.xyz[:2])
+    prefer = wrap_angle(yaw_of(top[:2] - np.asarray(tool[0][:2])) - (yaw_of(d) if np.linalg.norm(d) > 1e-3 else 0.0))
+    turns = [prefer + math.radians(t) for t in (0, 30, -30, 60, -60, 90, -90)]
+    if baseline:
+        turns.sort()
     reason = NO_IK
-    for off in _ordered([math.radians(d) for d in (-60, -30, 0, 30, 60)], baseline):
-        for lip in (0.03, 0.06):
-            rec.candidates += 1
-            u = np.array([math.cos(home + off), math.sin(home + off), 0.0])
-            axis = np.cross(u, [0.0, 0.0, 1.0])  # tips the opening towards -u, over the target
-            mouth = top + np.array([0.0, 0.0, lip]) + u * 0.01
-            tools = []
-            for k in range(7):
-                th = POUR_TILT * k / 6
-                r = rot_axis(axis, th)
-                m = r @ m_tool
-                centre = mouth - r @ mouth_rel + (u * 0.05 if k == 0 else 0.0)  # upright: beside the lip
-                if k == 0:
-                    centre = top + np.array([0.0, 0.0, lip + half_h]) + u * 0.06
-                tools.append(_pose_of(m, centre + m @ rel_tool))
-            q0 = ctx.ik(hand, tools[0][0], tools[0][1], seeds=[q_up])
-            if q0 is None:
-                continue
-            tilt = _pose_chain(ctx, hand, names, q0, tools[1:])
-            if tilt is None:
-                continue
-            if not check_segments(valid, tilt, step=0.02):
-                reason = GOAL_COLLISION
-                continue
-            res = plan_path(ctx, rec, names, valid, q_up, [q0], len(rec.queries))
-            if not res.ok:
-                reason = res.reason
-                continue
-            vel = ctx.velocity(names)
-            steps = [timed(ctx, names, lifted, vel, slow=SLOW), timed(ctx, names, res.path, vel, slow=ARM_SPEED),
-                     timed(ctx, names, tilt, vel, slow=SLOW), Step("wait", seconds=POUR_WAIT_S),
-                     timed(ctx, names, list(reversed(tilt)), vel, slow=SLOW)]
-            return rec.done(steps, pour_point=tuple(float(v) for v in mouth), into=dest.name)
+    lift_step = timed(ctx, names, lifted, ctx.velocity(names), slow=SLOW)
+    for waist in (False, True):  # the waist adds the reach a pour over the target may need
+        jn = arm_joints(hand, waist)
+        start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
+        valid = ctx.validity(jn, held=[held])
+        vel = ctx.velocity(jn)
+        for turn in turns:
+            for lip in (0.05, 0.08, 0.11):
+                rec.candidates += 1
+                tools = _pour_frames(src_up, lip_up, top, turn, lip, tool)
+                q0 = ctx.ik(hand, tools[0][0], tools[0][1], seeds=[start], use_waist=waist)
+                if q0 is None:
+                    continue
+                tilt = _pose_chain(ctx, hand, jn, q0, tools[1:], use_waist=waist)
+                if tilt is None:
+                    continue
+                if not check_segments(valid, tilt, step=0.02):
+                    reason = GOAL_COLLISION
+                    continue
+                res = plan_path(ctx, rec, jn, valid, start, [q0], len(rec.queries))
+                if not res.ok:
+                    reason = res.reason
+                    continue
+                steps = [lift_step, timed(ctx, jn, res.path, vel, slow=ARM_SPEED),
+                         timed(ctx, jn, tilt, vel, slow=POUR_SPEED), Step("wait", seconds=POUR_WAIT_S),
+                         timed(ctx, jn, list(reversed(tilt)), vel, slow=SLOW)]
+                return rec.done(steps, pour_point=tuple(float(v) for v in top), into=dest.name, turn=float(turn), joints=jn)
     return rec.fail(reason)
 
 

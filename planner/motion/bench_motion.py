@@ -23,15 +23,15 @@ from planner.motion.ompl_backend import PlanOptions
 # The primitive sequences of the paper's cases 1-4 (DESIGN.md Table 1; the task planner gives the
 # same ones), with the constraints the rules infer. Scenes and context come from the case files.
 CASES: dict[int, dict[str, Any]] = {
-    1: {"scene": "cup_table", "steps": [("approach_arm", ["right_hand", "obj_mug"], []), ("close_hand", ["right_hand", "obj_mug"], []),
-                                         ("transfer_object", ["right_hand", "obj_mug", "obj_human"], [])]},
-    2: {"scene": "cup_table", "steps": [("approach_arm", ["right_hand", "obj_mug"], [("affordance", "wrap")]), ("close_hand", ["right_hand", "obj_mug"], []),
-                                         ("transfer_object", ["right_hand", "obj_mug", "obj_human"], [("affordance", "grasp")])]},
-    3: {"scene": "cup_table", "steps": [("approach_arm", ["right_hand", "obj_mug"], []), ("close_hand", ["right_hand", "obj_mug"], []),
-                                         ("transfer_object", ["right_hand", "obj_mug", "obj_human"], [("robot_group", "dual_arm")])]},
+    1: {"scene": "cup_table", "steps": [("approach_arm", ["right_hand", "obj_cup"], []), ("close_hand", ["right_hand", "obj_cup"], []),
+                                         ("transfer_object", ["right_hand", "obj_cup", "obj_human"], [])]},
+    2: {"scene": "cup_table", "steps": [("approach_arm", ["right_hand", "obj_cup"], [("affordance", "wrap")]), ("close_hand", ["right_hand", "obj_cup"], []),
+                                         ("transfer_object", ["right_hand", "obj_cup", "obj_human"], [("affordance", "grasp")])]},
+    3: {"scene": "cup_table", "steps": [("approach_arm", ["right_hand", "obj_cup"], []), ("close_hand", ["right_hand", "obj_cup"], []),
+                                         ("transfer_object", ["right_hand", "obj_cup", "obj_human"], [("robot_group", "dual_arm")])]},
     4: {"scene": "cup_table", "extend": ("obj_human", "right"),
-        "steps": [("approach_arm", ["right_hand", "obj_mug"], []), ("close_hand", ["right_hand", "obj_mug"], []),
-                  ("transfer_object", ["right_hand", "obj_mug", "obj_human"], [("goal_position", "person_hand")])]},
+        "steps": [("approach_arm", ["right_hand", "obj_cup"], []), ("close_hand", ["right_hand", "obj_cup"], []),
+                  ("transfer_object", ["right_hand", "obj_cup", "obj_human"], [("goal_position", "person_hand")])]},
 }
 
 
