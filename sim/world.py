@@ -3,14 +3,27 @@
 Usage::
 
     world = World(SceneSpec.from_dict(scene_description(graph, "cup_table")), seed=0)
-    q = world.ik("right_hand", world.affordance_world("obj_mug", "wrap")[0])
+    q = world.ik("right_hand", world.affordance_world("obj_cup", "wrap")[0])
     world.follow(trajectory)            # position control + physics, simulated time
-    world.close_hand("right_hand"); world.held_by("right_hand")  # -> "obj_mug" when both fingers hold it
+    world.close_hand("right_hand"); world.held_by("right_hand")  # -> "obj_cup" when both fingers hold it
     facts = world.perceive()            # Percepts with the vocabulary of rules/README.md
 
-Poses returned by the World are ``(position, quaternion xyzw)`` tuples in the world frame (m).
-For collision checking (``sim.collision``) it exposes ``client``, ``robot_id``, ``joint_index``
-(joint name -> index), ``link_index`` and ``obstacle_ids`` (every scene body; not the particles).
+API (poses are ``(position, quaternion xyzw)`` tuples in the world frame, metres):
+
+- names and poses: ``names()``, ``body_id(name)``, ``name_of(id)``, ``built(name)``, ``body_pose(name)``
+  (the ontology's object frame), ``part_frame(name, part)``, ``affordance_world(name, aff)`` ->
+  (centre, orientation, size), ``door_joint(name)``, ``door_angle(name)``
+- robot: ``joint_positions(names)``, ``set_joint_positions(names, values)`` (instant; a held object
+  moves with its hand), ``link_pose(link)``, ``tool_pose(hand)``, ``ik(hand, pos, orn, seeds, use_waist)``
+- motion: ``follow(traj) -> ExecResult``, ``open_hand(hand)``, ``close_hand(hand)``, ``held_by(hand)``,
+  ``step()``, ``step_seconds(s)``, ``sim_time``, ``save_state()`` / ``restore_state(id)``
+- people: ``set_person_hand(person, side, extended)``
+- liquids: ``liquid_fraction(drink, container)``, ``spill_fraction(drink)``, ``particles[drink]``
+- pictures: ``render(png, camera)``, ``start_recording()``, ``frames``, ``save_gif(path)``; ``close()``
+
+For collision checking (``sim.collision``) it exposes ``client``, ``robot`` (:class:`sim.robot.Robot`),
+``robot_id``, ``joint_index`` (joint name -> index), ``link_index`` and ``obstacle_ids`` (every
+scene body; not the particles), ``grasps`` (hand -> (object, constraint)).
 """
 
 from __future__ import annotations
@@ -57,7 +70,9 @@ class World:
         rng = random.Random(seed)
         scale = randomize if seed is not None else 0.0
         for spec in scene.bodies:
-            self.bodies[spec.name] = build(self.client, spec, self._start_pose(spec, rng, scale))
+            self.bodies[spec.name] = build(self.client, spec, self._start_pose(spec, rng, 0.0))
+        if scale > 0:
+            self._randomize(rng, scale)
         self._hold_articulations()
         self.obstacle_ids = [b.id for b in self.bodies.values()]
         self.particles: dict[str, list[int]] = {}  # drink -> particle body ids
@@ -81,6 +96,25 @@ class World:
             yaw += rng.uniform(-1, 1) * RANDOM_YAW_RAD * scale
         lift = 0.001 if spec.mass > 0 else 0.0  # 1 mm up: no initial penetration of what it stands on
         return (x, y, z + lift), bullet.quat_from_rpy((roll, pitch, yaw))
+
+    def _randomize(self, rng: random.Random, scale: float, tries: int = 20) -> None:
+        """Move each movable object by a random offset that makes it penetrate nothing (else it stays put)."""
+        for name, b in self.bodies.items():
+            if b.spec.mass <= 0:
+                continue
+            nominal = self.client.getBasePositionAndOrientation(b.id)
+            inertial = self.client.getDynamicsInfo(b.id, -1)[3:5]
+            for _ in range(tries):
+                p, q = bullet.multiply(*self._start_pose(b.spec, rng, scale), *inertial)
+                self.client.resetBasePositionAndOrientation(b.id, p, q)
+                if not self._penetrates(b.id):
+                    break
+            else:
+                self.client.resetBasePositionAndOrientation(b.id, *nominal)
+
+    def _penetrates(self, body: int) -> bool:
+        others = [o.id for o in self.bodies.values() if o.id != body] + [self.robot_id]
+        return any(pt[8] < -0.001 for o in others for pt in self.client.getClosestPoints(body, o, 0.0))
 
     def _hold_articulations(self) -> None:
         """Doors turn against a little friction; a person's arms hold their pose; hands follow ``extends_hand``."""
