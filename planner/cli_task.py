@@ -117,7 +117,12 @@ def _cmd_pddl(args: argparse.Namespace) -> int:
     km = KnowledgeManager(args.kb, args.rules)
     inf = km.infer(args.text, args.scene, _percept_source(args)(args.scene), args.context or [])
     init, goal, facts = _planning_inputs(inf)
-    d, p = pddl.write(args.out, init, goal, facts, args.rules)
+    if args.lifted:
+        from planner.pddl_lifted import write_lifted
+
+        d, p = write_lifted(args.out, init, goal, facts, args.rules)
+    else:
+        d, p = pddl.write(args.out, init, goal, facts, args.rules)
     print(f"wrote {d} and {p}")
     return 0
 
@@ -147,9 +152,11 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     q.add_argument("--context", nargs="*", metavar="ATOM")
     q.add_argument("--out", required=True, metavar="DIR")
     q.add_argument("--percepts", metavar="FILE", help="percept facts (.lp) instead of the scene's fixture")
+    q.add_argument("--lifted", action="store_true",
+                   help="the library's schemas as ADL (Fast Downward and editors) instead of ground STRIPS (any planner)")
     q.set_defaults(handler=_cmd_pddl)
     b = bench_sub.add_parser("planning", parents=[common], help="task planning per case and scaling vs pyperplan")
     b.add_argument("--trials", type=int, default=50)
     b.add_argument("--json", metavar="PATH")
-    b.add_argument("--external-timeout", type=float, default=20.0, metavar="S")
+    b.add_argument("--external-timeout", type=float, default=10.0, metavar="S", help="seconds per problem for the external planner")
     b.set_defaults(handler=_cmd_bench)

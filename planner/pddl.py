@@ -136,3 +136,5 @@ def solve_with_pyperplan(domain: Path, problem: Path, search: str = "bfs") -> li
     finally:
         logging.disable(logging.NOTSET)
     return None if sol is None else [op.name for op in sol]
+
+
