@@ -17,6 +17,16 @@
 % A variable of an effect that is no parameter ranges over its type (del of every other place).
 % Add or change an action here only: the planner, the decomposer, the PDDL export and
 % `stamp rules check` read everything from these atoms.
+%
+% The model in brief.  Where the robot is: baseAt(P) for places P (furniture, people); it starts
+% at every place whose things are inWorkspace, and places reachable together from there stay so.
+% Actions that need the base somewhere name that place as a parameter (hold_object(H,O,P):
+% O stands on P).  The planner chooses the plannable actions (compound ones, and open_hand,
+% move_base, pour_object, putin_object, relocate_obstacle); the other primitives appear only by
+% decomposition, skipped when their effects already hold (decompose.lp).  A tray carries what
+% stands on it: a person holding the tray holds the milk on it (derived/3 below), so the goal
+% graspedBy(obj_human,obj_milk) + belowOf(obj_tray,obj_milk) is met by stacking the milk on the
+% tray and delivering the tray.  A drink is poured into the cup that suits it (suitable/2).
 
 #defined init/1.  #defined goal/1.  #defined isa/2.  #defined suitable/2.  #defined maybe/1.  #defined expand/1.
 
