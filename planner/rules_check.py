@@ -20,13 +20,17 @@ from reasoner.solver import Session
 _FLUENT_HEADS = {"pre": 1, "npre": 1, "add": 1, "del": 1}
 
 
-def _facts(path: Path) -> tuple[set[tuple[str, int]], set[str]]:
+def _facts(path: Path) -> tuple[set[tuple[str, int]], set[str], dict[str, int]]:
     s = Session([path], args=["--warn=none"])
     s.ground()
     syms = s.solve_or_raise(shown=False).symbols
     fluents = {(str(x.arguments[0]), x.arguments[1].number) for x in syms if x.match("fluent", 2)}
     schemas = {str(x.arguments[0]) for x in syms if x.match("schema", 2)}
-    return fluents, schemas
+    arity: dict[str, int] = {}
+    for x in syms:
+        if x.match("param", 3):
+            arity[str(x.arguments[0])] = arity.get(str(x.arguments[0]), 0) + 1
+    return fluents, schemas, arity
 
 
 def check_actions(path: str | Path | None = None) -> list[str]:
@@ -35,7 +39,7 @@ def check_actions(path: str | Path | None = None) -> list[str]:
     :raises RuleError: when the file does not parse or ground (clingo's own file:line message)
     """
     p = Path(path) if path else rule_file(ACTIONS_FILE)
-    fluents, schemas = _facts(p)
+    fluents, schemas, arity = _facts(p)
     problems: list[str] = []
 
     def where(node: ast.AST) -> str:
@@ -56,6 +60,14 @@ def check_actions(path: str | Path | None = None) -> list[str]:
             f = args[1]
             if (f.name, len(f.arguments)) not in fluents:
                 problems.append(f"{where(f)}: error: {term.name} of an unknown fluent {f.name}/{len(f.arguments)} (declare it with fluent/2)")
+        if term.name == "action" and len(args) == 2 and args[0].ast_type == ast.ASTType.Function:
+            inst, n = args[0], args[0].name
+            if n not in schemas:
+                problems.append(f"{where(inst)}: error: instances of {n}, which has no schema/2")
+            elif arity.get(n, 0) != len(inst.arguments):
+                problems.append(
+                    f"{where(inst)}: error: {n} takes {len(inst.arguments)} arguments here but param/3 declares {arity.get(n, 0)}"
+                )
         if term.name == "decompose" and len(args) == 3 and args[2].ast_type == ast.ASTType.Function:
             b = args[2]
             if b.name not in schemas:

@@ -54,3 +54,10 @@ def test_syntax_error(tmp_path: Path) -> None:
     p = edited(tmp_path, "schema(move_arm, primitive).", "schema(move_arm, primitive)")
     with pytest.raises(RuleError, match=rf"{p}:\d+"):
         check_actions(p)
+
+
+def test_parameter_count_mismatch(tmp_path: Path) -> None:
+    p = edited(tmp_path, "schema(move_arm, primitive). param(move_arm, 1, hand). param(move_arm, 2, object).",
+               "schema(move_arm, primitive). param(move_arm, 1, hand).")
+    problems = check_actions(p)
+    assert len(problems) >= 1 and all("move_arm takes 2 arguments" in x for x in problems)
