@@ -136,7 +136,6 @@ del(A, baseAt(Q)) :- action(A, approach_base), A = approach_base(P), place(Q), Q
 % 4 close_door(H, C): swing the door of C shut with the hand on its handle
 schema(close_door, primitive). param(close_door, 1, hand). param(close_door, 2, container).
 action(close_door(H,C), close_door) :- expand(close_door(H,C)).
-pre(A, graspedBy(H,C)) :- action(A, close_door), A = close_door(H,C).
 del(A, opened(C)) :- action(A, close_door), A = close_door(H,C).
 
 % 5 close_hand(H): close the gripper
@@ -159,7 +158,6 @@ del(A, baseAt(Q)) :- action(A, move_base), A = move_base(P), place(Q), Q != P, n
 % 12 open_door(H, C): swing the door of C open with the hand on its handle
 schema(open_door, primitive). param(open_door, 1, hand). param(open_door, 2, container).
 action(open_door(H,C), open_door) :- expand(open_door(H,C)).
-pre(A, graspedBy(H,C)) :- action(A, open_door), A = open_door(H,C).
 add(A, opened(C)) :- action(A, open_door), A = open_door(H,C).
 
 % 13 open_hand(H): open the gripper (planned before a grasp when the hand is closed)
