@@ -50,6 +50,32 @@ def external_plan(init: list[str], goal: list[str], facts: list[str], out: Path,
     return export_s + secs, length
 
 
+def fast_downward_plan(
+    fd: str, init: list[str], goal: list[str], facts: list[str], out: Path, timeout: float
+) -> tuple[float | None, int | None]:
+    """Seconds (export + translate + search, as the paper's pipeline) and plan length of Fast
+    Downward's lama-first on the lifted ADL export; ``fd`` is the path of ``fast-downward.py``."""
+    import subprocess
+    import sys
+
+    from planner.pddl_lifted import write_lifted
+
+    t0 = time.perf_counter()
+    d, p = write_lifted(out, init, goal, facts)
+    plan_file = out / "sas_plan"
+    plan_file.unlink(missing_ok=True)
+    try:
+        subprocess.run([sys.executable, fd, "--plan-file", str(plan_file), "--alias", "lama-first", str(d), str(p)],
+                       cwd=out, capture_output=True, timeout=timeout, check=False)
+    except subprocess.TimeoutExpired:
+        return None, None
+    secs = time.perf_counter() - t0
+    if not plan_file.is_file():
+        return secs, None
+    steps = [line for line in plan_file.read_text().splitlines() if line.startswith("(")]
+    return secs, len(steps)
+
+
 def per_case(trials: int, rules: str | None) -> list[dict[str, Any]]:
     from planner.cli_task import _planning_inputs, fixture_percepts
     from reasoner.knowledge import KnowledgeManager
@@ -72,7 +98,8 @@ def per_case(trials: int, rules: str | None) -> list[dict[str, Any]]:
 
 
 def scaling(
-    trials: int, rules: str | None, timeout: float, sizes: Sequence[int] = SIZES, depths: Sequence[int] = DEPTHS
+    trials: int, rules: str | None, timeout: float, sizes: Sequence[int] = SIZES, depths: Sequence[int] = DEPTHS,
+    fast_downward: str | None = None,
 ) -> list[dict[str, Any]]:
     rows = []
     out = Path(tempfile.mkdtemp(prefix="stamp_bench_pddl_"))
@@ -88,27 +115,34 @@ def scaling(
             row = {"objects": n, "depth": d, "stamp_s": statistics.median(times), "external_s": ext_s,
                    "stamp_len": length, "external_len": ext_len,
                    "ratio": (statistics.median(times) / ext_s) if ext_s else None}
+            line = ""
+            if fast_downward:
+                fd_s, fd_len = fast_downward_plan(fast_downward, list(p.init), list(p.goal), list(p.facts), out, timeout)
+                row.update({"fd_s": fd_s, "fd_len": fd_len})
+                line = f"   fast downward {fd_s:7.3f} s (len {fd_len})" if fd_s is not None else "   fast downward timeout"
             rows.append(row)
             ext = f"{ext_s:7.3f} s" if ext_s is not None else "timeout"
-            print(f"{n:4} objects depth {d}: stamp {row['stamp_s']:7.3f} s (len {length})   pyperplan {ext} (len {ext_len})")
+            print(f"{n:4} objects depth {d}: stamp {row['stamp_s']:7.3f} s (len {length})   pyperplan {ext} (len {ext_len}){line}")
     return rows
 
 
 def run_bench(
-    trials: int = 50, json_path: str | None = None, rules: str | None = None, timeout: float = 20.0,
-    sizes: Sequence[int] = SIZES, depths: Sequence[int] = DEPTHS,
+    trials: int = 50, json_path: str | None = None, rules: str | None = None, timeout: float = 10.0,
+    sizes: Sequence[int] = SIZES, depths: Sequence[int] = DEPTHS, fast_downward: str | None = None,
 ) -> dict[str, Any]:
     """Run both parts, print the figures, write the JSON of DESIGN.md.
 
     :param trials: runs per case (the scaling rows take the median of 3)
     :param timeout: seconds the external planner may take per problem
+    :param fast_downward: path of ``fast-downward.py``: also run Fast Downward (lama-first, lifted ADL)
     """
     result = {
         "kind": "planning",
         "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": mp.cpu_count()},
-        "external": "pyperplan (gbf, hff) on the ground STRIPS export",
+        "external": "pyperplan (gbf, hff) on the ground STRIPS export"
+        + ("; fast downward lama-first on the lifted ADL export (fd_s, fd_len)" if fast_downward else ""),
         "per_case": per_case(trials, rules),
-        "scaling": scaling(3, rules, timeout, sizes, depths),
+        "scaling": scaling(3, rules, timeout, sizes, depths, fast_downward),
     }
     if json_path:
         Path(json_path).parent.mkdir(parents=True, exist_ok=True)

@@ -130,7 +130,7 @@ def _cmd_pddl(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from planner.bench_planning import run_bench
 
-    run_bench(args.trials, args.json, args.rules, args.external_timeout)
+    run_bench(args.trials, args.json, args.rules, args.external_timeout, fast_downward=args.fast_downward)
     return 0
 
 
@@ -159,4 +159,5 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     b.add_argument("--trials", type=int, default=50)
     b.add_argument("--json", metavar="PATH")
     b.add_argument("--external-timeout", type=float, default=10.0, metavar="S", help="seconds per problem for the external planner")
+    b.add_argument("--fast-downward", metavar="PATH", help="fast-downward.py of a Fast Downward build: run it too")
     b.set_defaults(handler=_cmd_bench)
