@@ -106,3 +106,21 @@ def test_reasoner_infers_the_initial_states_of_the_cases() -> None:
     assert {"closed(obj_fridge)", "in(obj_milk,obj_fridge)", "in(obj_juice,obj_fridge)"} <= kitchen
     drinks = states("drinks_table")
     assert {"on(obj_coffee,obj_table)", "on(obj_glass,obj_table)", "inCont(obj_coffee,obj_coffee)"} <= drinks
+
+
+def test_scene_fact_extends_the_persons_hand() -> None:
+    import rdflib
+
+    from reasoner.kb import STAMP
+
+    g = load_scene_graph(kb_dir(), "cup_table")
+    g.add((STAMP.obj_human, STAMP.extendsHand, rdflib.Literal("right")))
+    with World(SceneSpec.from_dict(scene_description(g, "cup_table"))) as world:
+        p = world.perceive()
+    hand = one(p, "person_hand", "obj_human", "right")[2:]
+    shoulder = one(p, "person_shoulder", "obj_human", "right")[2:]
+    assert math.hypot(hand[0] - shoulder[0], hand[1] - shoulder[1]) > 400  # held out toward the table
+    assert hand[2] > shoulder[2] - 450
+    km_mod = pytest.importorskip("reasoner.knowledge")
+    inferred = km_mod.KnowledgeManager(kb_dir=kb_dir()).infer_states("cup_table", [str(f) for f in p.facts]).states
+    assert "handExtended(obj_human,right)" in inferred
