@@ -11,7 +11,6 @@ in the same process does not reload the ontology; each run builds its own PyBull
 
 from __future__ import annotations
 
-import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -99,14 +98,6 @@ def build_world(km: Any, options: RunOptions) -> Any:
         graph = g
     spec = SceneSpec.from_dict(scene_description(graph, options.scene))
     return World(spec, seed=options.seed, randomize=options.randomize, gui=options.gui)
-
-
-def observable_predicates(rules: str | None) -> frozenset[str]:
-    """The predicates perception can confirm: those ``states.lp`` shows."""
-    from reasoner.paths import rules_dir
-
-    text = (rules_dir(rules) / "states.lp").read_text(encoding="utf-8")
-    return frozenset(re.findall(r"#show\s+([a-z][A-Za-z0-9_]*)\s*/\s*\d+", text))
 
 
 # --------------------------------------------------------------------------- adapters -----------
@@ -257,7 +248,6 @@ def run_command(command: str, options: RunOptions = RunOptions(), trace: Callabl
             KnowledgePort(km, command, options.scene, options.context),
             PlannerPort(options.rules),
             robot,
-            observable=observable_predicates(options.rules),
             max_retries=options.max_retries,
             trace=trace,
         )

@@ -183,6 +183,8 @@ class SystemManager:
     :param robot: perceives, plans motions and executes them.
     :param observable: predicate names that perception can confirm; preconditions and effects on
         other predicates (bookkeeping fluents of the action library) are not checked against the world.
+        None: every condition the decoded actions carry is checked (the action library already
+        keeps only its ``observable/1`` fluents there).
     :param max_retries: TaskRetry visits allowed before giving up.
     :param trace: called with each Transition as it happens (the CLI prints them).
     """
@@ -193,7 +195,7 @@ class SystemManager:
         planner: Planner,
         robot: Robot,
         *,
-        observable: frozenset[str],
+        observable: frozenset[str] | None = None,
         max_retries: int = 3,
         trace: Callable[[Transition], None] | None = None,
     ) -> None:
@@ -216,6 +218,8 @@ class SystemManager:
             self.trace(tr)
 
     def _observable(self, atoms: Sequence[str]) -> list[str]:
+        if self.observable is None:
+            return list(atoms)
         return [a for a in atoms if a.split("(")[0] in self.observable]
 
     def _infer(self, rec: RunRecord) -> Beliefs:

@@ -35,8 +35,9 @@ person(P) :- isa(P, person).
 thing(O) :- isa(O, object).
 
 % --- hands ---------------------------------------------------------------------------------
-% A gripper is open when its fingers are apart (paper: openedHand(right_hand)).
-openedHand(H) :- robot_hand(H), gripper(H, W), W >= open_mm.
+% A gripper is open when its fingers are apart and it is not closed on something (fingers
+% closed on a mug stay wider than open_mm: that hand is closed, not open).
+openedHand(H) :- robot_hand(H), gripper(H, W), W >= open_mm, not holds_something(H).
 % Both fingers touch O: the hand holds O.
 graspedBy(H, O) :- robot_hand(H), contact(H, f1, O), contact(H, f2, O).
 holds_something(H) :- graspedBy(H, _).
