@@ -70,27 +70,30 @@ def _colour(spec: BodySpec) -> tuple[float, float, float, float]:
     return tuple(rgba) if rgba else (0.45, 0.28, 0.12, 1.0)  # type: ignore[return-value]
 
 
-def _inside(world: "World", pos: tuple[float, ...], container: str) -> bool:
-    b = world.built(container)
-    for a in b.spec.affordances:
-        if a.kind != "contain":
-            continue
-        fp, fq = world.part_frame(container, a.part)
-        bp, bq = bullet.multiply(fp, fq, a.pose.xyz, bullet.quat_from_rpy(a.pose.rpy))
-        ip, iq = bullet.invert(bp, bq)
-        local, _ = bullet.multiply(ip, iq, pos, (0, 0, 0, 1))
-        if all(abs(local[i]) <= a.size[i] / 2 for i in range(3)):
-            return True
-    return False
+def _boxes(world: "World") -> list[tuple[str, tuple[tuple[float, ...], tuple[float, ...]], tuple[float, ...]]]:
+    """Every contain box now: (container, world -> box transform, half sizes), smallest first."""
+    out = []
+    for name, b in world.bodies.items():
+        for a in b.spec.affordances:
+            if a.kind == "contain":
+                fp, fq = world.part_frame(name, a.part)
+                bp, bq = bullet.multiply(fp, fq, a.pose.xyz, bullet.quat_from_rpy(a.pose.rpy))
+                out.append((name, bullet.invert(bp, bq), tuple(s / 2 for s in a.size)))
+    return sorted(out, key=lambda e: e[2][0] * e[2][1] * e[2][2])  # smallest first: a carton in the fridge wins
 
 
 def counts(world: "World", drink: str) -> dict[str, int]:
     """How many particles of ``drink`` are in each container (key ``spilled`` for the rest)."""
-    containers = [n for n, b in world.bodies.items() if any(a.kind == "contain" for a in b.spec.affordances)]
+    boxes = _boxes(world)
     out: dict[str, int] = {}
     for pid in world.particles.get(drink, []):
         pos = world.client.getBasePositionAndOrientation(pid)[0]
-        where = next((cn for cn in containers if _inside(world, pos, cn)), "spilled")
+        where = "spilled"
+        for name, (ip, iq), half in boxes:
+            local, _ = bullet.multiply(ip, iq, pos, (0, 0, 0, 1))
+            if all(abs(local[i]) <= half[i] for i in range(3)):
+                where = name
+                break
         out[where] = out.get(where, 0) + 1
     return out
 
