@@ -12,7 +12,7 @@ from typing import Iterable, Sequence
 
 import clingo
 
-from planner.actions import ACTIONS_FILE, DECOMPOSE_FILE, read_schemas, rule_file, session, split_atom
+from planner.actions import ACTIONS_FILE, DECOMPOSE_FILE, add_problem, read_schemas, rule_file, session, split_atom
 from planner.types import PrimitiveStep, TaskPlan
 
 _DEPTH_UNIT = (1000000, 10000, 100, 1)  # the position of a node at depth d is a multiple of unit d
@@ -30,15 +30,11 @@ def decompose(
     """
     if not plan.steps:
         return []
-    s = session([rule_file(ACTIONS_FILE, rules), rule_file(DECOMPOSE_FILE, rules)], args=["--warn=none"])
-    s.add_facts(
-        [
-            *(f"init({a})" for a in plan.init),
-            *plan.facts,
-            *(f"step({st.index},{st.action})" for st in plan.steps),
-            *bound_constraints,
-        ]
-    )
+    files = [rule_file(ACTIONS_FILE, rules), rule_file(DECOMPOSE_FILE, rules)]
+    s = session(files, args=["--warn=none"])
+    add_problem(s, files, plan.init, plan.goal, [
+        *plan.facts, *(f"step({st.index},{st.action})" for st in plan.steps), *bound_constraints,
+    ])
     s.ground()
     syms = s.solve_or_raise(shown=False).symbols
     schemas = read_schemas(syms)
