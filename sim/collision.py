@@ -10,6 +10,7 @@ Wrap planning in :meth:`ValidityFn.preserved` so the world is exactly as before 
 from __future__ import annotations
 
 import contextlib
+import math
 from dataclasses import dataclass
 from typing import Any, Callable, Iterator, Sequence
 
@@ -114,6 +115,7 @@ class ValidityFn:
         obstacles: Sequence[int],
         held: Sequence[HeldBody] = (),
         margin: float = 0.0,
+        max_tilt: float | None = None,
     ) -> None:
         self.client = client
         self.robot = robot
@@ -121,6 +123,7 @@ class ValidityFn:
         self.obstacles = frozenset(obstacles) - {robot} - {h.body for h in held}
         self.held = tuple(held)
         self.margin = margin
+        self.max_tilt = max_tilt  # rad: keep held bodies upright (None: any orientation)
         self.checks = 0
         self._held_ids = frozenset(h.body for h in self.held)
         moving: set[int] = set()
@@ -141,6 +144,7 @@ class ValidityFn:
         import pybullet as p
 
         cid = getattr(self.client, "_client", 0)
+        self._cid = cid
         self._reset = functools.partial(p.resetJointState, physicsClientId=cid)
         self._aabb = functools.partial(p.getAABB, physicsClientId=cid)
         self._overlap = functools.partial(p.getOverlappingObjects, physicsClientId=cid)
@@ -196,7 +200,20 @@ class ValidityFn:
     def __call__(self, q: Sequence[float]) -> bool:
         self.checks += 1
         self.set(q)
+        if self.max_tilt is not None and not self._upright():
+            return False
         return not self.in_collision()
+
+    def _upright(self) -> bool:
+        """Held bodies tilted no more than ``max_tilt`` from upright (an open cup keeps its drink)."""
+        import pybullet as p
+
+        limit = math.cos(self.max_tilt or 0.0)
+        for h in self.held:
+            x, y, _, _ = p.getBasePositionAndOrientation(h.body, physicsClientId=self._cid)[1]
+            if 1.0 - 2.0 * (x * x + y * y) < limit:  # the body's z axis, its world z component
+                return False
+        return True
 
     @contextlib.contextmanager
     def preserved(self) -> Iterator["ValidityFn"]:
@@ -226,6 +243,7 @@ def make_body_validity_fn(
     held: Sequence[tuple[int, str]] = (),
     margin: float = 0.0,
     also_touching: Sequence[str] = (),
+    max_tilt: float | None = None,
 ) -> ValidityFn:
     """Validity function for any robot body: ``held`` lists (body id, link name carrying it).
 
@@ -246,7 +264,7 @@ def make_body_validity_fn(
         link = links[link_name]
         flange = parents.get(link, link)
         hb.append(held_body(client, robot, link, body, subtree(client, robot, flange) | extra))
-    return ValidityFn(client, robot, [jidx[n] for n in joint_names], obstacles, hb, margin)
+    return ValidityFn(client, robot, [jidx[n] for n in joint_names], obstacles, hb, margin, max_tilt)
 
 
 def make_validity_fn(
@@ -257,6 +275,7 @@ def make_validity_fn(
     margin: float = 0.0,
     hands: dict[str, str] | None = None,
     touching_hands: Sequence[str] = (),
+    max_tilt: float | None = None,
 ) -> ValidityFn:
     """Validity function over ``joint_names`` of ``world``'s robot (a ``sim.world.World``).
 
@@ -266,6 +285,7 @@ def make_validity_fn(
     :param ignore: objects contact with which is allowed (the target during the final approach).
     :param margin: extra clearance (m) required from obstacles.
     :param touching_hands: hands whose palm and fingers may touch the held objects (two-handed carry).
+    :param max_tilt: keep held objects within this tilt from upright (rad), e.g. a cup with a drink.
     :param hands: object -> hand for objects planned as held before the grasp is made (their pose
         relative to the tool is taken as it is now).
     """
@@ -283,4 +303,4 @@ def make_validity_fn(
             raise ValueError(f"{name} is not held by a robot hand")
         pairs.append((world.body_id(name), TOOL_LINKS[hand]))
     touch = [TOOL_LINKS[h] for h in touching_hands]
-    return make_body_validity_fn(world.client, world.robot_id, joint_names, obstacles, pairs, margin, touch)
+    return make_body_validity_fn(world.client, world.robot_id, joint_names, obstacles, pairs, margin, touch, max_tilt)

@@ -10,8 +10,7 @@ import pytest
 
 from planner.motion.manager import BehaviorManager, world_view
 from planner.motion.message import build_message
-from reasoner.paths import kb_dir
-from reasoner.scene import load_scene_graph, scene_description
+from planner.motion.bench_motion import scene_spec
 from sim.types import BASE_JOINTS, SceneSpec
 from sim.world import World
 
@@ -20,7 +19,7 @@ _SPECS: dict[str, SceneSpec] = {}
 
 def make_world(scene: str) -> World:
     if scene not in _SPECS:  # parsing the ontology is the slow part; the World is rebuilt per test
-        _SPECS[scene] = SceneSpec.from_dict(scene_description(load_scene_graph(kb_dir(), scene), scene))
+        _SPECS[scene] = scene_spec(scene)
     return World(_SPECS[scene], seed=0)
 
 

@@ -445,7 +445,8 @@ def move_arm(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool =
 
 # --- PourObject -------------------------------------------------------------------------------------
 POUR_TILT = math.radians(130.0)
-POUR_SPEED = 0.15  # tilt slowly: the drink runs out gradually and lands in the target
+CARRY_TILT = math.radians(20.0)  # a container with a drink in it stays this upright on its way
+POUR_TILT_S = 3.0  # tilt slowly and evenly: the drink runs out gradually and lands in the target
 POUR_WAIT_S = 2.0  # let the drink run out before tilting back
 
 
@@ -453,17 +454,17 @@ def _pose_chain(ctx: Ctx, hand: str, names: tuple[str, ...], q0: tuple[float, ..
     path = [q0]
     for p, q in tool_poses:
         nxt = ctx.ik(hand, p, q, seeds=[path[-1]], use_waist=use_waist)
-        if nxt is None or max(abs(a - b) for a, b in zip(nxt, path[-1])) > 0.9:
+        if nxt is None or max(abs(a - b) for a, b in zip(nxt, path[-1])) > 0.6:
             return None
         path.append(nxt)
     return path
 
 
-def _pour_frames(src: ObjectMsg, lip_w: np.ndarray, top: np.ndarray, turn: float, lip: float, tool: tuple, n: int = 8):
+def _pour_frames(src: ObjectMsg, lip_w: np.ndarray, top: np.ndarray, turn: float, lip: float, tool: tuple, n: int = 14):
     """Tool poses tilting ``src`` so its lip ends just above ``top`` (the target's opening).
 
     The object turns by ``turn`` about the vertical, then tips about the horizontal axis that
-    lowers its lip side; the lip descends onto the pour point during the first 60% of the tilt.
+    lowers its lip side, the lip kept over the target's opening.
     """
     op = np.asarray(src.pose.xyz)
     r_obj = matrix_from_rpy(src.pose.rpy)
@@ -481,15 +482,30 @@ def _pour_frames(src: ObjectMsg, lip_w: np.ndarray, top: np.ndarray, turn: float
     rel_p = r_obj.T @ (np.asarray(tool[0]) - op)
     rel_r = r_obj.T @ m_tool
     pour_point = top + np.array([0.0, 0.0, lip])
+    height = src.box[1][2] - src.box[0][2]
     out = []
     for k in range(n + 1):
         th = POUR_TILT * k / n
-        s_k = min(1.0, k / (0.6 * n))
         r_k = rot_axis(axis, th) @ rz @ r_obj
-        lip_k = pour_point + np.array([0.0, 0.0, 0.07 * (1 - s_k)]) - d_t * (0.06 * (1 - s_k))
+        # the lip goes over the target first, high enough that the body (hanging below the lip
+        # while nearly upright) clears the rim; it sinks to the pour height as the drink starts to run
+        clear = max(0.0, height * math.cos(th)) + 0.01
+        lip_k = pour_point + np.array([0.0, 0.0, clear]) - d_t * (0.015 + (0.06 if k == 0 else 0.0))
         o_k = lip_k - r_k @ lip_o
         out.append(_pose_of(r_k @ rel_r, o_k + r_k @ rel_p))
     return out
+
+
+def steady(names: Sequence[str], path: Sequence[Sequence[float]], seconds: float):
+    """A trajectory through ``path`` at an even pace over ``seconds``: a pour must not stop and start."""
+    from sim.types import JointTrajectory
+
+    lengths = [max(abs(a - b) for a, b in zip(p, q)) for p, q in zip(path, path[1:])]
+    total = sum(lengths) or 1.0
+    times = [0.0]
+    for dl in lengths:
+        times.append(times[-1] + seconds * dl / total)
+    return JointTrajectory(tuple(names), tuple(times), tuple(tuple(q) for q in path))
 
 
 def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
@@ -506,8 +522,9 @@ def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: boo
     if box is None:
         return rec.fail(f"{dest.name} has no contain affordance")
     spout = src.affordance("pour")
-    if spout is not None:
-        lip_w = np.asarray(spout.pose.xyz)
+    if spout is not None:  # the spout's rim: its box's outer edge along the object's front (x) axis
+        r_src = matrix_from_rpy(src.pose.rpy)
+        lip_w = np.asarray(spout.pose.xyz) + r_src[:, 0] * (spout.size[0] / 2)
     else:
         c = src.affordance("contain")
         lip_w = np.asarray(c.pose.xyz) + np.array([0, 0, c.size[2] / 2]) if c else np.array([*src.pose.xyz[:2], src.box[1][2]])
@@ -528,6 +545,7 @@ def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: boo
         turns.sort()
     reason = NO_IK
     lift_step = timed(ctx, names, lifted, ctx.velocity(names), slow=SLOW)
+    tilt_now = math.acos(max(-1.0, min(1.0, math.cos(src.pose.rpy[0]) * math.cos(src.pose.rpy[1]))))
     for waist in (False, True):  # the waist adds the reach a pour over the target may need
         jn = arm_joints(hand, waist)
         start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
@@ -546,12 +564,12 @@ def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: boo
                 if not check_segments(valid, tilt, step=0.02):
                     reason = GOAL_COLLISION
                     continue
-                res = plan_path(ctx, rec, jn, valid, start, [q0], len(rec.queries))
+                res = plan_path(ctx, rec, jn, ctx.validity(jn, held=[held], max_tilt=tilt_now + CARRY_TILT), start, [q0], len(rec.queries))
                 if not res.ok:
                     reason = res.reason
                     continue
                 steps = [lift_step, timed(ctx, jn, res.path, vel, slow=ARM_SPEED),
-                         timed(ctx, jn, tilt, vel, slow=POUR_SPEED), Step("wait", seconds=POUR_WAIT_S),
+                         Step("move", steady(jn, tilt, POUR_TILT_S)), Step("wait", seconds=POUR_WAIT_S),
                          timed(ctx, jn, list(reversed(tilt)), vel, slow=SLOW)]
                 return rec.done(steps, pour_point=tuple(float(v) for v in top), into=dest.name, turn=float(turn), joints=jn)
     return rec.fail(reason)

@@ -177,9 +177,9 @@ class SimContext:
         return c.multiplyTransforms(at[0], at[1], rel[0], rel[1])
 
     def validity(self, names: Sequence[str], held: Sequence[str] = (), ignore: Sequence[str] = (),
-                 hands_touching: Sequence[str] = ()) -> Any:
+                 hands_touching: Sequence[str] = (), max_tilt: float | None = None) -> Any:
         return make_validity_fn(self.world, names, held=list(held), ignore=ignore, hands=self._assumed or None,
-                                touching_hands=hands_touching)
+                                touching_hands=hands_touching, max_tilt=max_tilt)
 
     @contextlib.contextmanager
     def assume(self, names: Sequence[str], q: Sequence[float], holding: Mapping[str, str]) -> Iterator[None]:
