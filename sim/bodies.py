@@ -117,6 +117,8 @@ class Built:
     link_of_part: dict[str, int] = field(default_factory=dict)  # part name -> link index (-1 = base)
     joint_frame: dict[int, tuple[tuple[float, ...], tuple[float, ...]]] = field(default_factory=dict)  # link -> its frame in the object frame at q=0
     revolute: dict[str, int] = field(default_factory=dict)  # jointed part name -> joint index
+    # the centre of mass frame in the object frame: PyBullet reports and resets base poses in it
+    inertial: tuple[tuple[float, ...], tuple[float, ...]] = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
 
 
 def _ordered(spec: BodySpec, fixed: Sequence[Part], jointed: Sequence[Part]) -> list[Part]:
@@ -195,7 +197,10 @@ def build(c: Any, spec: BodySpec, pose: tuple[tuple[float, ...], tuple[float, ..
         linkOrientations=[lk["orn"] for lk in links], linkInertialFramePositions=[(0, 0, 0)] * n,
         linkInertialFrameOrientations=[(0, 0, 0, 1)] * n, linkParentIndices=[lk["parent"] for lk in links],
         linkJointTypes=[lk["type"] for lk in links], linkJointAxis=[lk["axis"] for lk in links])
+    # (maximal coordinates would make particle contacts about twice as cheap, but PyBullet then
+    # refuses the fixed constraints of a grasp: every body stays a multibody)
     built.id = body
+    built.inertial = ((com if spec.mass > 0 else (0.0, 0.0, 0.0)), (0.0, 0.0, 0.0, 1.0))
     for link in range(-1, n):
         c.changeDynamics(body, link, lateralFriction=spec.friction, spinningFriction=0.001, rollingFriction=0.0001)
     for name, k in built.revolute.items():

@@ -103,7 +103,7 @@ class World:
             if b.spec.mass <= 0:
                 continue
             nominal = self.client.getBasePositionAndOrientation(b.id)
-            inertial = self.client.getDynamicsInfo(b.id, -1)[3:5]
+            inertial = b.inertial
             for _ in range(tries):
                 p, q = bullet.multiply(*self._start_pose(b.spec, rng, scale), *inertial)
                 self.client.resetBasePositionAndOrientation(b.id, p, q)
@@ -171,8 +171,7 @@ class World:
         """World pose of a scene body's frame (the object frame of the ontology, not its centre of mass)."""
         b = self.built(name)
         p, q = self.client.getBasePositionAndOrientation(b.id)  # PyBullet reports the inertial frame
-        info = self.client.getDynamicsInfo(b.id, -1)
-        return bullet.multiply(p, q, *bullet.invert(info[3], info[4]))
+        return bullet.multiply(p, q, *bullet.invert(*b.inertial))
 
     def link_pose(self, name: str) -> Pose7:
         """World pose of a robot link by name (e.g. ``right_tool``, ``chest``)."""

@@ -118,7 +118,7 @@ def test_tilting_a_package_over_a_cup_pours_into_it(drink: str, cup: str) -> Non
     with World(spec("drinks_table"), seed=0) as world:
         c = world.client
         body = world.body_id(drink)
-        inertial = c.getDynamicsInfo(body, -1)[3:5]
+        inertial = world.built(drink).inertial  # constraint frames are centre-of-mass frames
         centre, _, size = world.affordance_world(cup, "contain")
         spout = next(a for a in world.built(drink).spec.affordances if a.kind == "pour")
         lip_local = (spout.pose.xyz[0] + spout.size[0] / 2, 0.0, spout.pose.xyz[2])  # the rim edge of the spout
