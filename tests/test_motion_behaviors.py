@@ -117,3 +117,18 @@ def test_infeasible_requests_fail_with_their_reason(cup_world):
     assert not far.ok and far.reason in ("no IK solution", "goal in collision")
     missing = bm.plan(build_message("approach_arm", ["left_hand", "obj_cup"], [("affordance", "spout")], wv))
     assert not missing.ok and "no spout affordance" in missing.reason
+
+
+def test_put_down_release_and_arm_home(cup_world):
+    w = cup_world
+    bm = BehaviorManager(w)
+    _grasp_mug(w, bm, ())
+    res = step(w, bm, "putup_object", ["right_hand", "obj_cup", "obj_table"])
+    step(w, bm, "open_hand", ["right_hand"])
+    step(w, bm, "move_arm", ["right_hand"])
+    assert w.held_by("right_hand") is None
+    cup = np.asarray(w.body_pose("obj_cup")[0])
+    assert abs(cup[2] - w.affordance_world("obj_table", "support")[0][2]) < 0.03  # standing on the table
+    assert np.linalg.norm(cup[:2] - np.asarray(res.details["place"][:2])) < 0.03
+    home = bm.ctx.home(("right_j1", "right_j2", "right_j3", "right_j4", "right_j5", "right_j6"))
+    assert np.allclose(w.joint_positions(("right_j1", "right_j2", "right_j3", "right_j4", "right_j5", "right_j6")), home, atol=0.05)

@@ -444,8 +444,9 @@ def move_arm(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool =
 
 
 # --- PourObject -------------------------------------------------------------------------------------
-POUR_TILT = math.radians(130.0)
-CARRY_TILT = math.radians(20.0)  # a container with a drink in it stays this upright on its way
+POUR_TILT = math.radians(120.0)
+POUR_BACK = 0.04  # the spout stays this far short of the opening's centre: the stream runs forward
+CARRY_TILT = math.radians(30.0)  # a container with a drink in it stays this upright on its way
 POUR_TILT_S = 3.0  # tilt slowly and evenly: the drink runs out gradually and lands in the target
 POUR_WAIT_S = 2.0  # let the drink run out before tilting back
 
@@ -490,7 +491,7 @@ def _pour_frames(src: ObjectMsg, lip_w: np.ndarray, top: np.ndarray, turn: float
         # the lip goes over the target first, high enough that the body (hanging below the lip
         # while nearly upright) clears the rim; it sinks to the pour height as the drink starts to run
         clear = max(0.0, height * math.cos(th)) + 0.01
-        lip_k = pour_point + np.array([0.0, 0.0, clear]) - d_t * (0.015 + (0.06 if k == 0 else 0.0))
+        lip_k = pour_point + np.array([0.0, 0.0, clear]) - d_t * (POUR_BACK + (0.06 if k == 0 else 0.0))
         o_k = lip_k - r_k @ lip_o
         out.append(_pose_of(r_k @ rel_r, o_k + r_k @ rel_p))
     return out
@@ -552,7 +553,7 @@ def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: boo
         valid = ctx.validity(jn, held=[held])
         vel = ctx.velocity(jn)
         for turn in turns:
-            for lip in (0.05, 0.08, 0.11):
+            for lip in (0.03, 0.06, 0.09):
                 rec.candidates += 1
                 tools = _pour_frames(src_up, lip_up, top, turn, lip, tool)
                 q0 = ctx.ik(hand, tools[0][0], tools[0][1], seeds=[start], use_waist=waist)
@@ -588,11 +589,16 @@ def _place_candidates(msg: BehaviorMessage, obj: ObjectMsg, baseline: bool) -> l
         else:
             c = _centre(dest)
             bottom = dest.box[1][2]
-        pts = [(dx, dy) for dx in (0.0, 0.03, -0.03) for dy in (0.0, 0.03, -0.03)]
-        return [np.array([c[0] + dx, c[1] + dy, bottom + half_h + 0.015]) for dx, dy in pts]
+        # on the box: its centre for a small support (a tray), the part nearest the object for a table
+        half_x, half_y = aff.size[0] / 2 - 0.05 if aff else 0.0, aff.size[1] / 2 - 0.05 if aff else 0.0
+        here = np.asarray(obj.pose.xyz)
+        near = np.array([min(max(here[0], c[0] - half_x), c[0] + half_x), min(max(here[1], c[1] - half_y), c[1] + half_y)])
+        pts = [np.array([b[0] + dx, b[1] + dy, bottom + 0.015]) for b in (c[:2], near)
+               for dx in (0.0, 0.04, -0.04) for dy in (0.0, 0.04, -0.04)]
+        return pts if baseline else sorted(pts, key=lambda p: float(np.linalg.norm(p[:2] - here[:2])) if aff and aff.size[0] > 0.4 else 0.0)
     # aside: sideways from where it stands, away from what it blocked, on the same surface
     c = np.asarray(obj.pose.xyz)
-    z = obj.box[0][2] + half_h + 0.015
+    z = c[2] + 0.015  # the object's frame sits at its base
     offs = _ordered([-0.2, -0.15, -0.1, 0.1, 0.15, 0.2], baseline)
     return [np.array([c[0], c[1] + d, z]) for d in offs] + [np.array([c[0] + d, c[1], z]) for d in offs]
 
