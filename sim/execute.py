@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 from sim import bullet
 from sim.errors import SimError
 from sim.robot import FINGER_CLOSED, FINGER_OPEN
-from sim.types import FINGER_JOINTS, ExecResult, JointTrajectory
+from sim.types import FINGER_JOINTS, TOOL_LINKS, ExecResult, JointTrajectory
 
 if TYPE_CHECKING:
     from sim.world import World
@@ -26,6 +26,7 @@ LINEAR_TOL = 0.01  # m: a prismatic joint (base, finger) counts as arrived
 SETTLE_MAX_S = 1.0  # extra time after the trajectory's end for the motors to catch up
 GRIP_FORCE = 40.0  # N per finger
 GRASP_MAX_FORCE = 80.0  # N: the constraint that steadies a two-finger grasp
+TOUCH_M = 0.002  # a finger pad this close to an object touches it
 
 
 def follow(world: "World", traj: JointTrajectory) -> ExecResult:
@@ -98,14 +99,17 @@ def _move_fingers(world: "World", hand: str, target: float, max_s: float) -> flo
 
 
 def touched(world: "World", hand: str) -> tuple[set[str], set[str]]:
-    """Scene objects each finger (f1, f2) of a hand touches now."""
+    """Scene objects each finger (f1, f2) of a hand touches now (within TOUCH_M of its pad).
+
+    A small distance rather than the solver's contact points: those flicker from step to step
+    while a held object is carried, and a touch sensor would not.
+    """
     out: list[set[str]] = []
     for link in world.robot.finger_links(hand):
         names = set()
-        for cp in world.client.getContactPoints(bodyA=world.robot_id, linkIndexA=link):
-            n = world.name_of(cp[2])
-            if n is not None:
-                names.add(n)
+        for name, b in world.bodies.items():
+            if world.client.getClosestPoints(world.robot_id, b.id, TOUCH_M, linkIndexA=link):
+                names.add(name)
         out.append(names)
     return out[0], out[1]
 
@@ -133,29 +137,41 @@ def open_hand(world: "World", hand: str) -> ExecResult:
 
 
 def attach(world: "World", hand: str, obj: str) -> None:
-    """Steady ``obj`` in ``hand`` with a fixed constraint at their current relative pose."""
-    tool = world.robot.tool_link(hand)
-    tp, tq = world.tool_pose(hand)
-    op, oq = world.client.getBasePositionAndOrientation(world.body_id(obj))  # constraint frames are inertial frames
-    rel_p, rel_q = bullet.multiply(*bullet.invert(tp, tq), op, oq)
-    cid = world.client.createConstraint(world.robot_id, tool, world.body_id(obj), -1, bullet.JOINT_FIXED, (0, 0, 0),
-                                        rel_p, (0, 0, 0), rel_q, (0, 0, 0, 1))
-    world.client.changeConstraint(cid, maxForce=GRASP_MAX_FORCE)
-    world.grasps[hand] = (obj, cid)
-    world.grasp_rel[hand] = (rel_p, rel_q)
+    """Steady ``obj`` in the robot's ``hand`` with a fixed constraint at their current relative pose."""
+    attach_to(world, hand, world.robot_id, world.robot.tool_link(hand), obj)
+
+
+def attach_to(world: "World", key: str, body: int, link: int, obj: str) -> None:
+    """Fix ``obj`` to ``link`` of ``body`` (a robot tool, a person's hand) where it is now; ``world.grasps[key]``."""
+    c = world.client
+    if link == -1:
+        lp, lq = c.getBasePositionAndOrientation(body)
+    else:
+        s = c.getLinkState(body, link, computeForwardKinematics=True)
+        lp, lq = s[4], s[5]  # link frame (= the constraint's parent frame for links)
+    op, oq = c.getBasePositionAndOrientation(world.body_id(obj))  # constraint frames are inertial frames
+    rel_p, rel_q = bullet.multiply(*bullet.invert(lp, lq), op, oq)
+    cid = c.createConstraint(body, link, world.body_id(obj), -1, bullet.JOINT_FIXED, (0, 0, 0), rel_p, (0, 0, 0), rel_q, (0, 0, 0, 1))
+    c.changeConstraint(cid, maxForce=GRASP_MAX_FORCE)
+    world.grasps[key] = (obj, cid)
+    world.grasp_rel[key] = (rel_p, rel_q)
+    world.grasp_parent[key] = (body, link)
 
 
 def release(world: "World", hand: str) -> None:
     """Remove a hand's grasp constraint (the object then rests on the fingers or falls)."""
     g = world.grasps.pop(hand, None)
     world.grasp_rel.pop(hand, None)
+    world.grasp_parent.pop(hand, None)
     if g is not None:
         world.client.removeConstraint(g[1])
 
 
 def carry_held(world: "World") -> None:
-    """After teleporting joints, put each held object back at its pose relative to the hand."""
+    """After teleporting joints, put each object the robot holds back at its pose relative to the hand."""
     for hand, (obj, _) in world.grasps.items():
+        if hand not in TOOL_LINKS:  # held by a person: the robot's joints do not move it
+            continue
         rel_p, rel_q = world.grasp_rel[hand]
         p, q = bullet.multiply(*world.tool_pose(hand), rel_p, rel_q)
         world.client.resetBasePositionAndOrientation(world.body_id(obj), p, q)

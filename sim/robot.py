@@ -22,6 +22,7 @@ URDF = Path(__file__).resolve().parent / "assets" / "robot" / "stamp_robot.urdf"
 # grippers open. Values per arm j1..j6 (j2 positive = outward for both arms).
 HOME_ARM = (0.35, 0.12, 0.0, 1.75, 0.0, -0.45)
 HOME_WAIST = (0.0, 0.0)
+NEAR_JUMP = 1.2  # rad: an IK answer this close to the reference posture is taken at once
 FINGER_OPEN = 0.05
 FINGER_CLOSED = 0.0
 
@@ -150,6 +151,9 @@ class Robot:
         built-in ones; joints outside the chain (base, other arm, fingers, waist unless
         ``use_waist``) are frozen by resetting them after every call. Each answer is checked by
         forward kinematics (position within ``pos_tol`` m, orientation within ``orn_tol`` rad).
+        The first answer within NEAR_JUMP rad (every joint) of ``seeds[0]`` (else of the current
+        pose) is taken; otherwise the nearest of all answers, so that a path of IK points does not
+        flip the wrist half a turn between neighbours.
 
         :returns: values for ``ARM_JOINTS[hand]`` (prefixed by ``WAIST_JOINTS`` if ``use_waist``)
         """
@@ -159,7 +163,9 @@ class Robot:
         start = self.joint_positions(chain)
         tries = [start, *[tuple(s) for s in seeds], *self._builtin_seeds(chain)]
         link = self.tool_link(hand)
+        reference = tuple(seeds[0]) if seeds else start  # answers nearest this posture are preferred
         best: tuple[float, ...] | None = None
+        best_jump = math.inf
         try:
             for seed in tries:
                 self.set_joint_positions(self.movable, saved)
@@ -177,8 +183,12 @@ class Robot:
                     if self._reached(link, target_pos, target_orn, pos_tol * 0.3, orn_tol * 0.3):
                         break
                 if self._reached(link, target_pos, target_orn, pos_tol, orn_tol):
-                    best = self.joint_positions(chain)
-                    break
+                    q = self.joint_positions(chain)
+                    jump = max(abs(a - b) for a, b in zip(q, reference))
+                    if best is None or jump < best_jump:
+                        best, best_jump = q, jump
+                    if jump <= NEAR_JUMP:  # near the reference posture: no wrist flip, take it
+                        break
         finally:
             self.set_joint_positions(self.movable, saved)
         return best

@@ -80,8 +80,9 @@ class World:
             if spec.liquid_particles > 0:
                 self.particles.setdefault(spec.liquid or spec.name, []).extend(
                     liquid.fill(self.client, self, spec, spec.liquid_particles))
-        self.grasps: dict[str, tuple[str, int]] = {}  # hand -> (object name, constraint id)
+        self.grasps: dict[str, tuple[str, int]] = {}  # hand -> (object name, constraint id); "person:side" for people
         self.grasp_rel: dict[str, Pose7] = {}  # hand -> held object pose in the tool frame
+        self.grasp_parent: dict[str, tuple[int, int]] = {}  # hand -> (body, link) holding it
         self.sim_time = 0.0
         self.recorder: render.Recorder | None = None
         self.step_seconds(SETTLE_S, count_time=False)
@@ -143,6 +144,27 @@ class World:
                 self._set_arm(b, j, part, extended)
                 return
         raise SimError(f"{person} has no {side} arm (a part with stamp:side {side!r} and a joint)")
+
+    def person_take(self, person: str, obj: str, reach: float = 0.15) -> str | None:
+        """The person takes ``obj`` with the nearer hand if its middle is within ``reach`` m of it; returns the side or None.
+
+        The object is fixed to that hand (a handover: the robot may then open its gripper).
+        """
+        b = self.built(person)
+        lo, hi = self.client.getAABB(self.body_id(obj), -1)
+        op = tuple((u + v) / 2 for u, v in zip(lo, hi))  # the object's middle, not its footprint
+        best: tuple[float, str, int] | None = None
+        for part in b.spec.parts:
+            if part.side and part.joint is not None and part.name not in b.revolute:  # a hand
+                fp, fq = self.part_frame(person, part.name)
+                hp, _ = bullet.multiply(fp, fq, part.pose.xyz, (0, 0, 0, 1))
+                d = math.dist(hp, op)
+                if d <= reach and (best is None or d < best[0]):
+                    best = (d, part.side, b.link_of_part[part.name])
+        if best is None:
+            return None
+        execute.attach_to(self, f"{person}:{best[1]}", b.id, best[2], obj)
+        return best[1]
 
     # --- names and poses ------------------------------------------------------------------------
     def names(self) -> list[str]:
@@ -254,7 +276,7 @@ class World:
         return execute.close_hand(self, hand)
 
     def held_by(self, hand: str) -> str | None:
-        """The object a hand holds (after a successful close_hand), or None."""
+        """The object a hand holds (after a successful close_hand; ``"person:side"`` after person_take), or None."""
         g = self.grasps.get(hand)
         return g[0] if g else None
 
@@ -277,19 +299,19 @@ class World:
         """Snapshot of the physics and of the grasps; give it to :meth:`restore_state`."""
         sid = int(self.client.saveState())
         self._saved = getattr(self, "_saved", {})
-        self._saved[sid] = (dict(self.grasps), self.sim_time)
+        self._saved[sid] = (dict(self.grasps), dict(self.grasp_parent), self.sim_time)
         return sid
 
     def restore_state(self, sid: int) -> None:
         """Go back to a snapshot of :meth:`save_state` (grasp constraints are re-made as they were)."""
-        grasps, t = self._saved[sid]
+        grasps, parents, t = self._saved[sid]
         for hand in list(self.grasps):
             execute.release(self, hand)
         self.client.restoreState(stateId=sid)
         self.sim_time = t
         self.robot.hold_current()
         for hand, (obj, _) in grasps.items():
-            execute.attach(self, hand, obj)
+            execute.attach_to(self, hand, *parents[hand], obj)
 
     # --- perception and pictures ----------------------------------------------------------------
     def perceive(self, noise: float = 0.0, seed: int | None = None) -> Percepts:

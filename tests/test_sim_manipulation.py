@@ -148,3 +148,22 @@ def test_tilting_a_package_over_a_cup_pours_into_it(drink: str, cup: str) -> Non
         assert world.spill_fraction(drink) <= 0.1
         counts = {f.args[1]: f.args[2] for f in world.perceive().where("particles") if f.args[0] == drink}
         assert counts[cup] >= 0.9 * sum(counts.values())
+
+
+def test_person_takes_the_cup_and_the_robot_lets_go() -> None:
+    with World(spec("cup_table"), seed=0) as world:
+        x, y, z = grasp_mug(world)
+        world.close_hand(HAND)
+        assert world.person_take("obj_human", "obj_cup") is None  # too far from either hand
+        world.set_person_hand("obj_human", "right", True)
+        b = world.built("obj_human")
+        hand = world.client.getLinkState(b.id, b.link_of_part["part_person_right_hand"], computeForwardKinematics=True)[4]
+        goal = (hand[0] - 0.08, hand[1] + 0.08, hand[2] - 0.06)  # the cup just before the held-out hand
+        lift = [(x + (goal[0] - x) * k / 4, y + (goal[1] - y) * k / 4, z + 0.12 + (goal[2] - z - 0.12) * k / 4) for k in range(5)]
+        assert move_through(world, lift, 2.0).ok
+        assert world.person_take("obj_human", "obj_cup") == "right"
+        taken = world.body_pose("obj_cup")[0]
+        world.open_hand(HAND)
+        assert world.held_by(HAND) is None and world.held_by("obj_human:right") == "obj_cup"
+        world.step_seconds(0.5)
+        assert math.dist(world.body_pose("obj_cup")[0], taken) < 0.01  # still in the person's hand, not fallen
