@@ -132,3 +132,17 @@ def test_put_down_release_and_arm_home(cup_world):
     assert np.linalg.norm(cup[:2] - np.asarray(res.details["place"][:2])) < 0.03
     home = bm.ctx.home(("right_j1", "right_j2", "right_j3", "right_j4", "right_j5", "right_j6"))
     assert np.allclose(w.joint_positions(("right_j1", "right_j2", "right_j3", "right_j4", "right_j5", "right_j6")), home, atol=0.05)
+
+
+def test_open_the_fridge_door_past_80_degrees():
+    w = make_world("kitchen_fridge")
+    try:
+        bm = BehaviorManager(w)
+        step(w, bm, "approach_base", ["obj_fridge"])
+        step(w, bm, "approach_arm", ["left_hand", "obj_fridge"], [("affordance", "door_handle")])
+        step(w, bm, "close_hand", ["left_hand"])
+        assert w.held_by("left_hand") == "obj_fridge"
+        step(w, bm, "open_door", ["left_hand", "obj_fridge"])
+        assert math.degrees(w.door_angle("obj_fridge")) > 80.0
+    finally:
+        w.close()

@@ -706,7 +706,22 @@ def _door_arc(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, target: float, 
             reason = GOAL_COLLISION
             continue
         return rec.done([timed(ctx, names, path, ctx.velocity(names), slow=SLOW)], door_target=target)
-    return rec.fail(reason)
+    # the arm alone cannot follow the arc (the base stands in the door's sweep): the whole robot
+    # turns about the hinge with the door, arms still, like a person walking the door open
+    from sim.types import BASE_JOINTS
+
+    if abs(axis[2]) < 0.9:
+        return rec.fail(reason)
+    b0 = np.asarray(ctx.joint_positions(BASE_JOINTS))
+    sign = 1.0 if axis[2] > 0 else -1.0
+    path = []
+    for k in range(n + 1):
+        a = sign * delta * k / n
+        xy = rot_z(a)[:2, :2] @ (b0[:2] - point[:2]) + point[:2]
+        path.append((float(xy[0]), float(xy[1]), float(b0[2] + a)))
+    if not check_segments(ctx.validity(BASE_JOINTS, ignore=[obj.name]), path, step=0.02):
+        return rec.fail(GOAL_COLLISION)
+    return rec.done([timed(ctx, BASE_JOINTS, path, ctx.velocity(BASE_JOINTS), slow=SLOW)], door_target=target, base=True)
 
 
 def open_door(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
