@@ -151,9 +151,9 @@ class Robot:
         built-in ones; joints outside the chain (base, other arm, fingers, waist unless
         ``use_waist``) are frozen by resetting them after every call. Each answer is checked by
         forward kinematics (position within ``pos_tol`` m, orientation within ``orn_tol`` rad).
-        The first answer within NEAR_JUMP rad (every joint) of ``seeds[0]`` (else of the current
-        pose) is taken; otherwise the nearest of all answers, so that a path of IK points does not
-        flip the wrist half a turn between neighbours.
+        Without seeds the first answer is taken; with seeds, the first within NEAR_JUMP rad (every
+        joint) of ``seeds[0]``, else the nearest of all answers, so that a path of IK points seeded
+        by its predecessors does not flip the wrist half a turn between neighbours.
 
         :returns: values for ``ARM_JOINTS[hand]`` (prefixed by ``WAIST_JOINTS`` if ``use_waist``)
         """
@@ -163,7 +163,7 @@ class Robot:
         start = self.joint_positions(chain)
         tries = [start, *[tuple(s) for s in seeds], *self._builtin_seeds(chain)]
         link = self.tool_link(hand)
-        reference = tuple(seeds[0]) if seeds else start  # answers nearest this posture are preferred
+        reference = tuple(seeds[0]) if seeds else start  # with seeds, answers nearest seeds[0] are preferred
         best: tuple[float, ...] | None = None
         best_jump = math.inf
         try:
@@ -187,7 +187,7 @@ class Robot:
                     jump = max(abs(a - b) for a, b in zip(q, reference))
                     if best is None or jump < best_jump:
                         best, best_jump = q, jump
-                    if jump <= NEAR_JUMP:  # near the reference posture: no wrist flip, take it
+                    if not seeds or jump <= NEAR_JUMP:  # no posture to stay near, or near it: take it
                         break
         finally:
             self.set_joint_positions(self.movable, saved)
