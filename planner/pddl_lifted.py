@@ -32,6 +32,7 @@ class _Rule:
         self.var: dict[str, str] = {}
         self.fresh = 0
         self.statics: set[str] = set()
+        self.consts: set[str] = set()
         self.derived_names = derived_names
 
     def term(self, t: ast.AST, local: list[str] | None = None) -> str:
@@ -44,8 +45,10 @@ class _Rule:
                 return v
             return self.var.setdefault(t.name, "?" + t.name.lower())
         if t.ast_type == ast.ASTType.SymbolicTerm:
+            self.consts.add(_ident(str(t.symbol)))
             return _ident(str(t.symbol))
         if t.ast_type == ast.ASTType.Function and not t.arguments:
+            self.consts.add(_ident(t.name))
             return _ident(t.name)
         raise ValueError(f"{t.location.begin.filename}:{t.location.begin.line}: {t}: not a PDDL term")
 
@@ -97,13 +100,57 @@ def _name(lit: ast.AST) -> str:
     return a.symbol.name if a.ast_type == ast.ASTType.SymbolicAtom and a.symbol.ast_type == ast.ASTType.Function else ""
 
 
-def lifted_domain(rules: str | Path | None = None, name: str = "stamp") -> tuple[str, set[str], set[str]]:
-    """The ADL domain of ``actions.lp``; also the predicate names it declares and the derived names."""
+def _bindings(
+    shape: ast.AST, rest: list[ast.AST], init_facts: dict[str, list[tuple[str, ...]]], added: set[str]
+) -> list[tuple[dict[str, str], list[ast.AST]]]:
+    """Ways to write one rule: as is, or -- when a free variable is bound by ``init(F)`` for a
+    fluent no action adds -- once per initial F with the variable fixed to its constant and the
+    ``init`` literal dropped (F cannot hold unless it held initially).  This keeps quantified
+    negative preconditions (``no obstacle in front of O``) out of the domain: Fast Downward's
+    relaxation heuristics treat such axioms as dead ends."""
+    params = {a.name for a in shape.atom.guards[0].term.arguments if a.ast_type == ast.ASTType.Variable}
+    for b in rest:
+        t = b.atom.symbol if b.atom.ast_type == ast.ASTType.SymbolicAtom else None
+        if t is None or t.ast_type != ast.ASTType.Function or t.name != "init" or b.sign != ast.Sign.NoSign:
+            continue
+        g = t.arguments[0]
+        free = [i for i, a in enumerate(g.arguments) if a.ast_type == ast.ASTType.Variable and a.name not in params]
+        if g.ast_type != ast.ASTType.Function or g.name in added or not free:
+            continue
+        keep = [x for x in rest if x is not b]
+        out, seen = [], set()
+        for tup in init_facts.get(g.name, []):
+            if len(tup) != len(g.arguments):
+                continue
+            binding = {g.arguments[i].name: _ident(tup[i]) for i in free}
+            key = tuple(sorted(binding.items()))
+            if key not in seen:
+                seen.add(key)
+                out.append((binding, keep))
+        return out
+    return [({}, rest)]
+
+
+def lifted_domain(
+    rules: str | Path | None = None, name: str = "stamp", init: Sequence[str] = ()
+) -> tuple[str, set[str], set[str]]:
+    """The ADL domain of ``actions.lp``; also the predicate names it declares and the derived names.
+
+    :param init: the problem's initial states (``init(F)`` conditions of never-added fluents are
+        written out over them; without them such a rule is dropped, as if nothing held initially)
+    """
     schemas = load_schemas(rules)
     stms: list[ast.AST] = []
     ast.parse_files([str(rule_file(ACTIONS_FILE, rules))], stms.append, logger=lambda _c, _m: None)
     rules_ = [s for s in stms if s.ast_type == ast.ASTType.Rule and s.head.ast_type == ast.ASTType.Literal
               and s.head.atom.ast_type == ast.ASTType.SymbolicAtom and s.head.atom.symbol.ast_type == ast.ASTType.Function]
+    added = {s.head.atom.symbol.arguments[1].name for s in rules_ if s.head.atom.symbol.name == "add"
+             and len(s.head.atom.symbol.arguments) == 2 and s.head.atom.symbol.arguments[1].ast_type == ast.ASTType.Function}
+    consts: set[str] = set()
+    init_facts: dict[str, list[tuple[str, ...]]] = {}
+    for a in init:
+        sym = clingo.parse_term(a)
+        init_facts.setdefault(sym.name, []).append(tuple(str(x) for x in sym.arguments))
     derived_names = {_ident(s.head.atom.symbol.arguments[0].name) for s in rules_ if s.head.atom.symbol.name == "derived"}
     statics: set[str] = set()
     acts = {n: {"params": [], "app": [], "pre": [], "eff": []} for n, sc in schemas.items() if sc.plannable}
@@ -127,15 +174,21 @@ def lifted_domain(rules: str | Path | None = None, name: str = "stamp") -> tuple
             n = str(owner[0].atom.symbol.arguments[1])
             if n not in acts:
                 continue
-            params = [r.term(a) for a in shape[0].atom.guards[0].term.arguments]
-            conds = [c for c in (r.literal(b) for b in body if b is not owner[0] and b is not shape[0]) if c]
-            fl = r.atom(head.arguments[1], head.name in ("pre", "npre"))
-            item = fl if head.name in ("pre", "add") else f"(not {fl})"
-            if conds:
-                item = f"({'imply' if head.name in ('pre', 'npre') else 'when'} {_conj(conds)} {item})"
-            free = [v for v in _vars(item) if v not in params and not v.startswith("?u")]
-            item = f"(forall ({' '.join(free)}) {item})" if free else item
-            acts[n]["pre" if head.name in ("pre", "npre") else "eff"].append(item)
+            rest = [b for b in body if b is not owner[0] and b is not shape[0]]
+            for binding, keep in _bindings(shape[0], rest, init_facts, added):
+                r = _Rule(derived_names)
+                r.var.update(binding)
+                params = [r.term(a) for a in shape[0].atom.guards[0].term.arguments]
+                conds = [c for c in (r.literal(b) for b in keep) if c]
+                fl = r.atom(head.arguments[1], head.name in ("pre", "npre"))
+                item = fl if head.name in ("pre", "add") else f"(not {fl})"
+                if conds:
+                    item = f"({'imply' if head.name in ('pre', 'npre') else 'when'} {_conj(conds)} {item})"
+                free = [v for v in _vars(item) if v not in params and not v.startswith("?u")]
+                item = f"(forall ({' '.join(free)}) {item})" if free else item
+                acts[n]["pre" if head.name in ("pre", "npre") else "eff"].append(item)
+                statics |= r.statics
+                consts |= r.consts | set(binding.values())
         elif head.name == "derived" and len(head.arguments) in (2, 3):
             args, eqs = [], []
             for i, a in enumerate(head.arguments[0].arguments):
@@ -150,6 +203,7 @@ def lifted_domain(rules: str | Path | None = None, name: str = "stamp") -> tuple
             body_text = f"(exists ({' '.join(free)}) {inner})" if free else inner
             axioms.append(f"(:derived (d_{_ident(head.arguments[0].name)} {' '.join(args)}) {body_text})")
         statics |= r.statics
+        consts |= r.consts
     lines = []
     for n, p in acts.items():
         app = p["app"][0] if len(p["app"]) == 1 else "(or " + " ".join(p["app"]) + ")"
@@ -160,10 +214,13 @@ def lifted_domain(rules: str | Path | None = None, name: str = "stamp") -> tuple
     for m in re.finditer(r"\(([A-Za-z][\w-]*)((?:\s+[?\w-]+)*)\)", text):
         if m[1] not in _KEYWORDS:
             preds[m[1]] = len(m[2].split())
-    head = [f"(define (domain {name})", "  (:requirements :adl :derived-predicates)", "  (:predicates"]
+    head = [f"(define (domain {name})", "  (:requirements :adl :derived-predicates)"]
+    if consts:
+        head.append("  (:constants " + " ".join(sorted(consts)) + ")")
+    head.append("  (:predicates")
     head += [f"    ({p} {' '.join(f'?x{i}' for i in range(k))})" for p, k in sorted(preds.items())]
     head += ["  )"]
-    return "\n".join(head) + "\n" + text + "\n)\n", set(preds), derived_names
+    return "\n".join(head) + "\n" + text + "\n)\n", set(preds) | {"__const__" + c for c in consts}, derived_names
 
 
 def _fact(sym: clingo.Symbol, prefix: str = "") -> str:
@@ -184,7 +241,8 @@ def lifted_problem(
     add_problem(s, files, init, goal, facts)
     s.ground()
     syms = s.solve_or_raise(shown=False).symbols
-    declared = set(statics)  # the domain's predicates: nothing else may appear in :init
+    declared = {p for p in statics if not p.startswith("__const__")}  # nothing else may appear in :init
+    constants = {p[len("__const__"):] for p in statics if p.startswith("__const__")}
     atoms: list[str] = []
     for sym in syms:
         if sym.name == "initially" and len(sym.arguments) == 1:
@@ -194,8 +252,8 @@ def lifted_problem(
         elif sym.name != "initially" and sym.type is clingo.SymbolType.Function:
             atoms.append(_fact(sym))
     atoms = sorted({a for a in atoms if a.strip("()").split()[0] in declared})
-    objects = sorted({tok for a in atoms for tok in a.strip("()").split()[1:]} |
-                     {tok for g in goal for tok in _fact(clingo.parse_term(g)).strip("()").split()[1:]})
+    objects = sorted(({tok for a in atoms for tok in a.strip("()").split()[1:]} |
+                      {tok for g in goal for tok in _fact(clingo.parse_term(g)).strip("()").split()[1:]}) - constants)
     goals = []
     for g in goal:
         sym = clingo.parse_term(g)
@@ -213,7 +271,7 @@ def write_lifted(
     rules: str | Path | None = None,
 ) -> tuple[Path, Path]:
     """Write the lifted ``domain.pddl`` and its ``problem.pddl`` into ``out_dir``."""
-    domain, preds, derived = lifted_domain(rules)
+    domain, preds, derived = lifted_domain(rules, init=init)
     problem = lifted_problem(init, goal, facts, preds, derived, rules)
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
