@@ -87,7 +87,7 @@ def test_translation_closes_classes_and_scales_units(drinks: object) -> None:
     facts = set(tr.facts)
     for f in ["isa(obj_coffee,coffee)", "isa(obj_coffee,hot_drink)", "isa(obj_coffee,drink)", "isa(obj_coffee,coffee_pot)",
               "isa(obj_mug,cup)", "subclass(mug,cup)", "subclass(coffee,drink)", "suits(hot_drink,mug)",
-              "suits(cold_drink,glass)", "handover_role(grasp,offer)", "handover_role(wrap,hold)", "armReach(left_hand,500)",
+              "suits(cold_drink,glass)", "handover_role(grasp,offer)", "handover_role(wrap,hold)", "armReach(left_hand,550)",
               "affordance(obj_mug,grasp,aff_mug_handle)", "affordance(obj_mug,wrap,aff_mug_wrap)", 'label(mug,"mug")']:
         assert f in facts, f
     # metres -> mm, degrees -> cdeg, as the scene file says
