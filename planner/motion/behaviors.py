@@ -445,7 +445,7 @@ def move_arm(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool =
 
 # --- PourObject -------------------------------------------------------------------------------------
 POUR_TILT = math.radians(120.0)
-POUR_BACK = 0.04  # the spout stays this far short of the opening's centre: the stream runs forward
+POUR_BACK = 0.02  # the spout stays this far short of the opening's centre: the stream runs forward
 CARRY_TILT = math.radians(30.0)  # a container with a drink in it stays this upright on its way
 POUR_TILT_S = 3.0  # tilt slowly and evenly: the drink runs out gradually and lands in the target
 POUR_WAIT_S = 2.0  # let the drink run out before tilting back
@@ -572,7 +572,7 @@ def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: boo
                 steps = [lift_step, timed(ctx, jn, res.path, vel, slow=ARM_SPEED),
                          Step("move", steady(jn, tilt, POUR_TILT_S)), Step("wait", seconds=POUR_WAIT_S),
                          timed(ctx, jn, list(reversed(tilt)), vel, slow=SLOW)]
-                return rec.done(steps, pour_point=tuple(float(v) for v in top), into=dest.name, turn=float(turn), joints=jn)
+                return rec.done(steps, pour_point=tuple(float(v) for v in top), into=dest.name, turn=float(turn), lip=lip, joints=jn)
     return rec.fail(reason)
 
 

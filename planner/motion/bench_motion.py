@@ -20,8 +20,8 @@ from planner.motion.manager import BehaviorManager, world_view
 from planner.motion.message import build_message
 from planner.motion.ompl_backend import PlanOptions
 
-# The primitive sequences of the paper's cases 1-4 (DESIGN.md Table 1; the task planner gives the
-# same ones), with the constraints the rules infer. Scenes and context come from the case files.
+# The primitive sequences of the paper's cases (DESIGN.md Table 1, as `stamp plan` gives them), with
+# the constraints the rules infer; case 7 covers its fridge-opening part only, case 8 is not covered.
 CASES: dict[int, dict[str, Any]] = {
     1: {"scene": "cup_table", "steps": [("approach_arm", ["right_hand", "obj_cup"], []), ("close_hand", ["right_hand", "obj_cup"], []),
                                          ("transfer_object", ["right_hand", "obj_cup", "obj_human"], [])]},
@@ -32,6 +32,14 @@ CASES: dict[int, dict[str, Any]] = {
     4: {"scene": "cup_table", "extend": ("obj_human", "right"),
         "steps": [("approach_arm", ["right_hand", "obj_cup"], []), ("close_hand", ["right_hand", "obj_cup"], []),
                   ("transfer_object", ["right_hand", "obj_cup", "obj_human"], [("goal_position", "person_hand")])]},
+    5: {"scene": "drinks_table", "steps": [("approach_arm", ["right_hand", "obj_coffee", "obj_table"], []), ("close_hand", ["right_hand"], []),
+                                            ("pour_object", ["right_hand", "obj_coffee", "obj_mug", "obj_table"], [("target_object", "obj_mug")])]},
+    6: {"scene": "drinks_table", "steps": [("approach_arm", ["right_hand", "obj_juice", "obj_table"], []), ("close_hand", ["right_hand"], []),
+                                            ("pour_object", ["right_hand", "obj_juice", "obj_glass", "obj_table"], [("target_object", "obj_glass")])]},
+    # case 7's fridge part: go to the fridge, open it (the milk/juice relocation needs the task planner's re-plan)
+    7: {"scene": "kitchen_fridge", "steps": [("approach_base", ["obj_fridge"], []),
+                                              ("approach_arm", ["left_hand", "obj_fridge"], [("affordance", "door_handle")]),
+                                              ("close_hand", ["left_hand"], []), ("open_door", ["left_hand", "obj_fridge"], [])]},
 }
 
 
