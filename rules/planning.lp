@@ -91,8 +91,6 @@ gone(F, t) :- occurs(A, t), del(A, F), not add(A, F), track(F).
 true(F, t) :- holds(F, t).
 true(F, t) :- derived(F, G), true(G, t), rel(F).
 true(F, t) :- derived(F, G1, G2), true(G1, t), true(G2, t), rel(F).
-% never do what changes nothing (a step whose adds all hold already and whose deletes are absent)
-:- occurs(A, t), true(F, t-1) : add(A, F), track(F); not true(F, t-1) : del(A, F), track(F).
 
 #program check(t).
 #external query(t).
