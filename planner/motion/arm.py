@@ -1,0 +1,345 @@
+"""Arm behaviors: approach a grasp (ApproachToObject), gripper motions (OpenCloseHand), carry to a
+person (TransferObject, one arm or both in one joint space) and free arm motions (MoveArm).
+
+Shared by the other behavior modules: joint groups, candidate ordering, the goal search
+(:func:`reach_goal`: IK per candidate, then an OMPL query) and the straight lift off a support.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Sequence
+
+import numpy as np
+
+from planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_z, side_grasp, wrap_angle, yaw_of
+from planner.motion.message import BehaviorMessage, ObjectMsg
+from planner.motion.ompl_backend import PlanOptions
+from planner.motion.plan_util import (GOAL_COLLISION, NO_IK, NO_PATH, NOT_HELD, Ctx, MotionResult, Recorder, Step,
+                                      cartesian_path, check_segments, plan_path, timed)
+from sim.types import ARM_JOINTS, WAIST_JOINTS
+
+PREGRASP_M = 0.10  # the final approach: a straight 10 cm along the tool axis
+LIFT_M = 0.07
+HAND_CLEARANCE = 0.055  # the held object's frame (its base) above the centre of the person's palm
+HAND_APPROACH = 0.06  # the last straight stretch down onto the person's palm
+ARM_SPEED = 0.6  # fraction of the joint velocity limits used for free motions
+SLOW = 0.25  # ... and for contact motions (final approach, tilt, door arc)
+
+
+
+def arm_joints(hand: str, waist: bool = False) -> tuple[str, ...]:
+    return (WAIST_JOINTS if waist else ()) + ARM_JOINTS[hand]
+
+
+def _centre(o: ObjectMsg) -> np.ndarray:
+    return (np.asarray(o.box[0]) + np.asarray(o.box[1])) / 2
+
+
+def _ordered(offsets: Sequence[float], baseline: bool) -> list[float]:
+    """Candidate offsets: nearest to the preferred one first, or as generated for the baseline."""
+    return sorted(offsets) if baseline else sorted(offsets, key=abs)
+
+
+def _pose_of(m: np.ndarray, p: np.ndarray) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    return tuple(float(v) for v in p), quat_from_matrix(m)
+
+
+def _reach_goal(ctx: Ctx, rec: Recorder, hand: str, cands: Sequence[tuple[np.ndarray, np.ndarray]], valid, names: tuple[str, ...],
+                start: tuple[float, ...]) -> tuple[tuple[float, ...], tuple[float, ...]] | str:
+    """First candidate tool pose (matrix, position) with IK and a planned path: (goal q, path) or a reason.
+
+    IK runs in two passes: a quick one from the start posture over every candidate, then the full
+    seeded one; an unreachable candidate costs little in the first pass.
+    """
+    reason = NO_IK
+    for quick in (True, False):
+        for m, p in cands:
+            rec.candidates += 1
+            q = ctx.ik(hand, p, quat_from_matrix(m), seeds=[start[-6:]], use_waist=len(names) > 6, quick=quick)
+            if q is None:
+                continue
+            with valid.preserved():
+                free = valid(q)
+            if not free:
+                reason = GOAL_COLLISION
+                continue
+            res = plan_path(ctx, rec, names, valid, start, [q], len(rec.queries))
+            if res.ok:
+                return q, res.path  # type: ignore[return-value]
+            reason = res.reason or NO_PATH
+        if reason != NO_IK:
+            break  # reachable candidates exist; the full pass would find the same ones
+    return reason
+
+
+def _grasp_angles(baseline: bool) -> list[tuple[float, float]]:
+    """(yaw offset, downward pitch) of grasp approaches: straight and level first, unless baseline."""
+    grid = [(math.radians(y), math.radians(p)) for y in (-60, -40, -20, 0, 20, 40, 60) for p in (0, 25)]
+    return grid if baseline else sorted(grid, key=lambda a: abs(a[0]) + 0.5 * a[1])
+
+
+# --- ApproachToObject ----------------------------------------------------------------------------
+def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
+    """Move the open gripper to a grasp of the target: around the named affordance, or from the front."""
+    rec = Recorder("ApproachToObject", opts)
+    obj, hand = msg.target_object, msg.hand or "left_hand"
+    if obj is None:
+        return rec.fail("no target object")
+    aff = obj.affordance(msg.target_affordance) if msg.target_affordance else None
+    if msg.target_affordance and aff is None:
+        return rec.fail(f"{obj.name} has no {msg.target_affordance} affordance")
+    # no named part: the frontal grasp still closes on the part made for wrapping, if the object has one
+    body = aff or obj.affordance("wrap")
+    centre = np.asarray(body.pose.xyz) if body else _centre(obj)
+    shoulder = np.asarray(ctx.shoulder(hand))
+    if aff is not None and aff.kind == "grasp":  # a handle: come from outside, towards the object's centre
+        base_yaw = yaw_of(_centre(obj) - centre)
+    else:  # a side grasp from the robot's direction
+        base_yaw = yaw_of(centre - shoulder)
+    cands = []
+    for off, pitch in _grasp_angles(baseline):
+        for down in (True, False):
+            m = side_grasp(base_yaw + off, down, pitch)
+            cands.append((m, centre - m[:, 2] * PREGRASP_M))
+    for waist in (False, True):
+        names = arm_joints(hand, waist)
+        start = ctx.joint_positions(names)
+        valid = ctx.validity(names)
+        touch = ctx.validity(names, ignore=[obj.name])
+        got = _reach_goal(ctx, rec, hand, cands, valid, names, start)
+        if isinstance(got, str):
+            reason = got
+            continue
+        q_pre, path = got
+        pre_pose = ctx.tool_pose_at(hand, names, q_pre)
+        m = matrix_from_quat(pre_pose[1])
+        grasp_pose = (tuple(np.asarray(pre_pose[0]) + m[:, 2] * PREGRASP_M), pre_pose[1])
+        final = cartesian_path(ctx, hand, names, q_pre, pre_pose, grasp_pose, n=5, use_waist=waist)
+        if final is None or not check_segments(touch, final):
+            reason = NO_IK if final is None else GOAL_COLLISION
+            continue
+        vel = ctx.velocity(names)
+        return rec.done([timed(ctx, names, path, vel, slow=ARM_SPEED), timed(ctx, names, final, vel, slow=SLOW)],
+                        grasp=(tuple(float(v) for v in grasp_pose[0]), tuple(grasp_pose[1])), joints=names)
+    return rec.fail(reason)
+
+
+# --- OpenCloseHand --------------------------------------------------------------------------------
+def open_close_hand(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
+    """The predefined gripper motion: close (grasp) or open (release)."""
+    rec = Recorder("OpenCloseHand", opts)
+    kind = "close_hand" if msg.action.startswith(("close_hand", "grasp")) else "open_hand"
+    return rec.done([Step(kind, hand=msg.hand or "left_hand")])
+
+
+# --- TransferObject -------------------------------------------------------------------------------
+def _support_of(msg: BehaviorMessage, obj: ObjectMsg) -> list[str]:
+    """Objects the held one rests on (their box top within 3 cm of its bottom, overlapping in xy)."""
+    out = []
+    for o in (*msg.static_objects, *msg.dynamic_objects):
+        if o.name == obj.name:
+            continue
+        overlap = all(o.box[0][i] < obj.box[1][i] and obj.box[0][i] < o.box[1][i] for i in (0, 1))
+        if overlap and abs(o.box[1][2] - obj.box[0][2]) < 0.03:
+            out.append(o.name)
+    return out
+
+
+def lift(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, names: tuple[str, ...], held: str, height: float = LIFT_M):
+    """A straight lift of the held object off its support (the support may touch it at the start)."""
+    q0 = ctx.joint_positions(names)
+    pose0 = ctx.tool_pose(hand)
+    pose1 = ((pose0[0][0], pose0[0][1], pose0[0][2] + height), pose0[1])
+    path = cartesian_path(ctx, hand, names, q0, pose0, pose1, n=4)
+    if path is None:
+        return None
+    support = _support_of(msg, msg.target_object) if msg.target_object else []
+    v = ctx.validity(names, held=[held], ignore=support)
+    return path if check_segments(v, path) else None
+
+
+def _handover_points(msg: BehaviorMessage, ctx: Ctx, hand: str, dual: bool = False) -> list[np.ndarray]:
+    """Where to offer the object: above the person's extended hand, or held out from the shoulder towards the person."""
+    goal = msg.goal_position
+    if goal is None:
+        return []
+    g = np.asarray(goal.xyz, float)
+    if msg.goal_name == "person_hand":
+        return [g + np.array([0.0, 0.0, HAND_CLEARANCE]), g + np.array([0.0, 0.0, HAND_CLEARANCE + 0.01])]
+    s = np.asarray(ctx.shoulder(hand), float)
+    if dual:  # both hands work in front of the chest, between the shoulders
+        s = 0.5 * (s + np.asarray(ctx.shoulder("right_hand" if hand == "left_hand" else "left_hand"), float))
+    d = g[:2] - s[:2]
+    dist = float(np.linalg.norm(d))
+    u = d / max(dist, 1e-9)
+    if dual:  # two hands meet in front of the chest: halfway between straight ahead and the person
+        from sim.types import BASE_JOINTS
+
+        yaw = ctx.joint_positions(BASE_JOINTS)[2]
+        u = u + np.array([math.cos(yaw), math.sin(yaw)])
+        u /= max(float(np.linalg.norm(u)), 1e-9)
+    out = []
+    for r in (0.36, 0.44, 0.28):
+        r = min(r, dist - 0.3)  # stay out of the person's body
+        for z in (0.98, 0.9, 1.06):
+            out.append(np.array([s[0] + u[0] * r, s[1] + u[1] * r, z]))
+    return out
+
+
+def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
+    """Carry the held object to the person (or the extended hand), turned as the affordance asks."""
+    rec = Recorder("TransferObject", opts)
+    hand, held = msg.hand or "left_hand", msg.held_object
+    if not held or msg.target_object is None:
+        return rec.fail(NOT_HELD)
+    obj = msg.target_object
+    points = _handover_points(msg, ctx, hand, msg.robot_group.startswith("dual"))
+    if not points:
+        return rec.fail("no goal position")
+    person = np.asarray(msg.goal_position.xyz)  # type: ignore[union-attr]
+    tp, tq = ctx.tool_pose(hand)
+    m_tool = matrix_from_quat(tq)
+    obj_c = np.asarray(obj.pose.xyz)
+    aff = obj.affordance(msg.target_affordance) if msg.target_affordance else None
+    if msg.target_affordance and aff is None:
+        return rec.fail(f"{obj.name} has no {msg.target_affordance} affordance")
+    rel = np.asarray(tp) - obj_c  # tool offset from the object's frame (rotates with the object)
+    cands = []
+    for point in points:
+        if aff is not None:  # turn so the part faces the person; within 15 degrees (the social check allows 20)
+            part = wrap_angle(yaw_of(person - point) - yaw_of(np.asarray(aff.pose.xyz) - obj_c))
+            turns = [part + math.radians(d) for d in (0, -8, 8, -15, 15)]
+        elif msg.robot_group.startswith("dual"):  # hold it from the side, its far side open to the other hand
+            s_other = np.asarray(ctx.shoulder("right_hand" if hand == "left_hand" else "left_hand"))
+            across = wrap_angle(yaw_of(s_other - np.asarray(ctx.shoulder(hand))) - yaw_of(m_tool[:, 2]))
+            turns = [across, across - 0.4 * np.sign(across), 0.0]
+        else:  # hold it out pointing at the person, or as it is held now
+            ahead = wrap_angle(yaw_of(person - point) - yaw_of(m_tool[:, 2]))
+            turns = [ahead, ahead / 2, 0.0, ahead + 0.3, ahead - 0.3]
+        for rank, t in enumerate(turns):
+            r = rot_z(t)
+            cands.append((rank, r @ m_tool, point + r @ rel))
+    if baseline:
+        cands.sort(key=lambda c: tuple(c[2]))
+    elif msg.robot_group.startswith("dual"):
+        cands.sort(key=lambda c: c[0])  # the side hold at every point before any other turn
+    cands = [(m, p) for _, m, p in cands]
+    names = arm_joints(hand)
+    lifted = lift(ctx, rec, msg, hand, names, held)
+    if lifted is None:
+        return rec.fail("cannot lift the object off its support")
+    steps = [timed(ctx, names, lifted, ctx.velocity(names), slow=SLOW)]
+    q_up = lifted[-1]
+    into_hand = msg.goal_name == "person_hand"
+    if into_hand:  # plan to just above the hand, then lower the object onto the palm
+        cands = [(m, p + np.array([0.0, 0.0, HAND_APPROACH])) for m, p in cands]
+    if msg.robot_group.startswith("dual"):
+        return _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps)
+    valid = ctx.validity(names, held=[held])
+    got = _reach_goal(ctx, rec, hand, cands, valid, names, q_up)
+    if isinstance(got, str):
+        return rec.fail(got)
+    steps.append(timed(ctx, names, got[1], ctx.velocity(names), slow=ARM_SPEED))
+    if into_hand:
+        pose = ctx.tool_pose_at(hand, names, got[0])
+        low = ((pose[0][0], pose[0][1], pose[0][2] - HAND_APPROACH), pose[1])
+        down = cartesian_path(ctx, hand, names, got[0], pose, low, n=3)
+        touching = ctx.validity(names, held=[held], ignore=[msg.goal_object] if msg.goal_object else [])
+        if down is None or not check_segments(touching, down):
+            return rec.fail(GOAL_COLLISION if down is not None else NO_IK)
+        steps.append(timed(ctx, names, down, ctx.velocity(names), slow=SLOW))
+        got = (down[-1], got[1])
+    return rec.done(steps, goal=tuple(float(v) for v in ctx.tool_pose_at(hand, names, got[0])[0]), joints=names)
+
+
+def _support_poses(centre: np.ndarray, far: np.ndarray, half: float, other: str) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Where the second hand steadies the object: around its far side, facing it, from that hand's side first."""
+    out = []
+    toward = 1.0 if other == "left_hand" else -1.0  # turn the far direction towards the supporting arm
+    for ang in (1.2, 0.9, 1.5, 0.6):
+        for pitch in (0.0, math.radians(25)):
+            d = rot_z(toward * ang) @ far
+            for down in (True, False):
+                m = side_grasp(yaw_of(-d), down, pitch)
+                out.append((centre - m[:, 2] * (half + 0.035), m))
+    return out
+
+
+def _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps) -> MotionResult:
+    """Both arms in ONE joint space: the holding hand to the goal, the other supporting beside it."""
+    other = "right_hand" if hand == "left_hand" else "left_hand"
+    both = names + arm_joints(other)
+    q_other = ctx.joint_positions(arm_joints(other))
+    start = tuple(q_up) + tuple(q_other)
+    valid = ctx.validity(both, held=[held], hands_touching=[hand, other])
+    obj = msg.target_object
+    half = 0.5 * (obj.box[1][0] - obj.box[0][0])
+    reason = NO_IK
+    for m, p in cands:
+        rec.candidates += 1
+        q1 = ctx.ik(hand, p, quat_from_matrix(m), seeds=[q_up], quick=True)
+        if q1 is None:
+            continue
+        far = m[:, 2].copy()
+        far[2] = 0.0
+        far /= max(np.linalg.norm(far), 1e-9)
+        for p2, m2 in _support_poses(p, far, half, other):
+            q2 = ctx.ik(other, p2, quat_from_matrix(m2), seeds=[q_other], quick=True)
+            if q2 is None:
+                continue
+            goal = tuple(q1) + tuple(q2)
+            with valid.preserved():
+                if not valid(goal):
+                    reason = GOAL_COLLISION
+                    continue
+            res = plan_path(ctx, rec, both, valid, start, [goal], len(rec.queries))
+            if res.ok:
+                steps.append(timed(ctx, both, res.path, ctx.velocity(both), slow=ARM_SPEED))
+                return rec.done(steps, goal=tuple(float(v) for v in p), joints=both, second_hand=tuple(float(v) for v in p2))
+            reason = res.reason or NO_PATH
+    return rec.fail(reason)
+
+
+
+# --- MoveArm ------------------------------------------------------------------------------------------
+def move_arm(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
+    """Move the hand (and what it holds) to the goal pose, or back to its home posture if none."""
+    rec = Recorder("MoveArm", opts)
+    hand = msg.hand or "left_hand"
+    names = arm_joints(hand)
+    held = [msg.held_object] if msg.held_object else []
+    valid = ctx.validity(names, held=held)
+    start = ctx.joint_positions(names)
+    if msg.goal_position is None:
+        goal = ctx.home(names)
+        res = plan_path(ctx, rec, names, valid, start, [goal])
+        if not res.ok:
+            return rec.fail(res.reason)
+        return rec.done([timed(ctx, names, res.path, ctx.velocity(names), slow=ARM_SPEED)])
+    tq = ctx.tool_pose(hand)[1]
+    got = _reach_goal(ctx, rec, hand, [(matrix_from_quat(tq), np.asarray(msg.goal_position.xyz))], valid, names, start)
+    if isinstance(got, str):
+        return rec.fail(got)
+    return rec.done([timed(ctx, names, got[1], ctx.velocity(names), slow=ARM_SPEED)])
+
+
+
+def _pose_chain(ctx: Ctx, hand: str, names: tuple[str, ...], q0: tuple[float, ...], tool_poses, use_waist: bool = False):
+    path = [q0]
+    for p, q in tool_poses:
+        nxt = ctx.ik(hand, p, q, seeds=[path[-1]], use_waist=use_waist)
+        if nxt is None or max(abs(a - b) for a, b in zip(nxt, path[-1])) > 0.6:
+            return None
+        path.append(nxt)
+    return path
+
+
+def retreat(ctx: Ctx, rec: Recorder, hand: str, names: tuple[str, ...], q: tuple[float, ...], dist: float = PREGRASP_M) -> list | None:
+    """Back the open hand out along its approach axis from configuration ``q``."""
+    pose = ctx.tool_pose_at(hand, names, q)
+    m = matrix_from_quat(pose[1])
+    back = (tuple(np.asarray(pose[0]) - m[:, 2] * dist + np.array([0, 0, 0.03])), pose[1])
+    return cartesian_path(ctx, hand, names, q, pose, back, n=4)
+
