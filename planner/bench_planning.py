@@ -50,11 +50,22 @@ def external_plan(init: list[str], goal: list[str], facts: list[str], out: Path,
     return export_s + secs, length
 
 
+LAMA_FIRST = [  # Fast Downward's "lama-first" alias, spelled out for its search binary
+    "--evaluator", "hlm=lmcount(lm_rhw(reasonable_orders=true),transform=adapt_costs(one),pref=false)",
+    "--evaluator", "hff=ff(transform=adapt_costs(one))",
+    "--search", "lazy_greedy([hff,hlm],preferred=[hff,hlm],cost_type=one,reopen_closed=false)",
+]
+
+
 def fast_downward_plan(
     fd: str, init: list[str], goal: list[str], facts: list[str], out: Path, timeout: float
 ) -> tuple[float | None, int | None]:
-    """Seconds (export + translate + search, as the paper's pipeline) and plan length of Fast
-    Downward's lama-first on the lifted ADL export; ``fd`` is the path of ``fast-downward.py``."""
+    """Seconds (export + translate + search, the paper's pipeline) and plan length of Fast Downward
+    lama-first on the lifted ADL export.
+
+    :param fd: the ``downward`` search binary of a Fast Downward build; the translator is the
+        ``fast-downward-translate`` package (``python -m fast_downward.translate``)
+    """
     import subprocess
     import sys
 
@@ -62,18 +73,22 @@ def fast_downward_plan(
 
     t0 = time.perf_counter()
     d, p = write_lifted(out, init, goal, facts)
-    plan_file = out / "sas_plan"
+    sas, plan_file = out / "output.sas", out / "sas_plan"
     plan_file.unlink(missing_ok=True)
     try:
-        subprocess.run([sys.executable, fd, "--plan-file", str(plan_file), "--alias", "lama-first", str(d), str(p)],
-                       cwd=out, capture_output=True, timeout=timeout, check=False)
+        subprocess.run([sys.executable, "-m", "fast_downward.translate", str(d), str(p), "--sas-file", str(sas)],
+                       cwd=out, capture_output=True, timeout=timeout, check=True)
+        left = max(0.1, timeout - (time.perf_counter() - t0))
+        with sas.open() as stdin:
+            subprocess.run([fd, *LAMA_FIRST], stdin=stdin, cwd=out, capture_output=True, timeout=left, check=False)
     except subprocess.TimeoutExpired:
         return None, None
+    except subprocess.CalledProcessError:
+        return time.perf_counter() - t0, None
     secs = time.perf_counter() - t0
     if not plan_file.is_file():
         return secs, None
-    steps = [line for line in plan_file.read_text().splitlines() if line.startswith("(")]
-    return secs, len(steps)
+    return secs, sum(1 for line in plan_file.read_text().splitlines() if line.startswith("("))
 
 
 def per_case(trials: int, rules: str | None) -> list[dict[str, Any]]:
@@ -134,13 +149,14 @@ def run_bench(
 
     :param trials: runs per case (the scaling rows take the median of 3)
     :param timeout: seconds the external planner may take per problem
-    :param fast_downward: path of ``fast-downward.py``: also run Fast Downward (lama-first, lifted ADL)
+    :param fast_downward: the ``downward`` search binary of a Fast Downward build: also run it
+        (lama-first on the lifted ADL export; satisficing, so its plans may be longer)
     """
     result = {
         "kind": "planning",
         "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": mp.cpu_count()},
         "external": "pyperplan (gbf, hff) on the ground STRIPS export"
-        + ("; fast downward lama-first on the lifted ADL export (fd_s, fd_len)" if fast_downward else ""),
+        + ("; fast downward lama-first (satisficing) on the lifted ADL export (fd_s, fd_len)" if fast_downward else ""),
         "per_case": per_case(trials, rules),
         "scaling": scaling(3, rules, timeout, sizes, depths, fast_downward),
     }
