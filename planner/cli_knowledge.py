@@ -68,11 +68,20 @@ def _cmd_kb_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_rules_check(args: argparse.Namespace) -> int:
-    report, warnings = check_rules(rules_dir(args.rules))
+    from planner.rules_check import check_actions
+
+    folder = rules_dir(args.rules)
+    report, warnings = check_rules(folder)
     for w in warnings:
         print(f"warning: {w}")
     print(report.format())
-    return 0 if report.ok else 2
+    # The action library's own checks: unknown predicates, missing primitives, unbound parameters.
+    problems = check_actions(folder / "actions.lp") if (folder / "actions.lp").is_file() else []
+    for line in problems:
+        print(line)
+    if not problems and (folder / "actions.lp").is_file():
+        print("actions.lp: every action well formed")
+    return 0 if report.ok and not problems else 2
 
 
 def _cmd_shell(args: argparse.Namespace) -> int:
