@@ -1,0 +1,9 @@
+"""The behavior manager (paper §2.2.3): behavior messages, behavior modules, OMPL motion planning.
+
+Public entry points (imported from their modules so that ``import planner.motion`` stays light):
+
+- :func:`planner.motion.message.build_message` (primitive, args, constraints, WorldView) -> BehaviorMessage
+- :func:`planner.motion.manager.world_view` (World) -> WorldView, the plain perception data a message needs
+- :class:`planner.motion.manager.BehaviorManager` ``.plan(msg) -> MotionResult`` and ``.execute(result) -> ExecResult``
+- :mod:`planner.motion.bench_motion` for ``stamp bench motion``
+"""
