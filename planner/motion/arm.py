@@ -103,6 +103,13 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
         for down in (True, False):
             m = side_grasp(base_yaw + off, down, pitch)
             cands.append((m, centre - m[:, 2] * PREGRASP_M))
+    size = body.size if body else tuple(h - lo for lo, h in zip(*obj.box))
+    if size[2] > 0.12:  # a tall part may also be taken from above, fingers round its upper end
+        top = centre + np.array([0.0, 0.0, size[2] / 2 - 0.035])
+        for off in _ordered([math.radians(y) for y in (0, 30, -30, 60, -60, 90)], baseline):
+            for down in (True, False):
+                m = side_grasp(base_yaw + off, down, math.radians(75))
+                cands.append((m, top - m[:, 2] * PREGRASP_M))
     for waist in (False, True):
         names = arm_joints(hand, waist)
         start = ctx.joint_positions(names)
