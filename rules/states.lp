@@ -120,7 +120,10 @@ inContGeneric(obj_cup, D) :- inContGeneric(C, D).
 
 % --- people --------------------------------------------------------------------------------
 % A person holds a hand out: said in the context, or seen far from the shoulder at about its height.
-handExtended(P, S) :- extendedHand(P, S).
+% What the user said holds until perception tells otherwise: a stated extended hand counts only
+% for a hand that is not seen (in simulation the stated situation is acted out, rules/situation.lp,
+% and then seen; if the person later withdraws the hand, perception wins).
+handExtended(P, S) :- extendedHand(P, S), not person_hand(P, S, _, _, _).
 handExtended(P, S) :- person_hand(P, S, HX, HY, HZ), person_shoulder(P, S, SX, SY, SZ),
                       (HX-SX)**2 + (HY-SY)**2 >= extend_mm**2, HZ >= SZ - drop_mm.
 

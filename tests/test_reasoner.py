@@ -3,6 +3,7 @@ percepts, goal failure, constraint binding, `why`, and edits of copied rule fold
 
 from __future__ import annotations
 
+import re
 import shutil
 import tomllib
 from pathlib import Path
@@ -20,6 +21,22 @@ CASES = sorted((HERE / "scenarios").glob("case[1-8]_*.toml"))
 
 def percepts(name: str) -> list[str]:
     return read_facts(FIXTURES / f"{name}.lp")
+
+
+def acted_out(facts: list[str], context: list[str]) -> list[str]:
+    """The fixture world with a stated extended hand acted out (as rules/situation.lp has the simulator
+    do): that hand is seen 0.45 m in front of its shoulder (the fixture's person faces +y)."""
+    out = list(facts)
+    for c in context:
+        m = re.fullmatch(r"extendedHand\((\w+),(\w+)\)", c.replace(" ", ""))
+        if not m:
+            continue
+        person, side = m.groups()
+        shoulder = next(f for f in facts if f.startswith(f"person_shoulder({person},{side},"))
+        x, y, z = (int(v) for v in shoulder[:-1].split(",")[2:])
+        out = [f for f in out if not f.startswith(f"person_hand({person},{side},")]
+        out.append(f"person_hand({person},{side},{x},{y + 450},{z - 100})")
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +65,7 @@ def test_eight_case_files() -> None:
 @pytest.mark.parametrize("path", CASES, ids=[p.stem for p in CASES])
 def test_case_goal_and_constraints(km: KnowledgeManager, path: Path) -> None:
     case = tomllib.loads(path.read_text(encoding="utf-8"))
-    inf = km.infer(case["command"], case["scene"], percepts(case["scene"]), case["context"])
+    inf = km.infer(case["command"], case["scene"], acted_out(percepts(case["scene"]), case["context"]), case["context"])
     assert sorted(inf.goal) == sorted(case["expect"]["goal"])
     assert sorted(inf.constraints) == sorted(case["expect"]["constraints"])
 
@@ -104,9 +121,21 @@ def test_extended_hand_seen_in_percepts(km: KnowledgeManager) -> None:
     assert inf.constraints == ("constraint(transfer_object,goal_position,person_hand)",)
 
 
+def test_perception_wins_over_a_stated_hand(km: KnowledgeManager) -> None:
+    # Said to be held out, seen hanging down (the person withdrew it): no extended-hand delivery.
+    inf = km.infer("Give me a cup", "cup_table", percepts("cup_table"), ["extendedHand(obj_human,right)"])
+    assert "handExtended(obj_human,right)" not in inf.states
+    assert "constraint(transfer_object,goal_position,person_hand)" not in inf.constraints
+    # Said and not seen at all (no person percepts): what was said counts.
+    unseen = [f for f in percepts("cup_table") if not f.startswith("person_hand(obj_human,right,")]
+    inf = km.infer("Give me a cup", "cup_table", unseen, ["extendedHand(obj_human,right)"])
+    assert "handExtended(obj_human,right)" in inf.states
+
+
 def test_same_command_other_situation(km: KnowledgeManager) -> None:
     # Respect and an extended hand together: both arms, into the hand.
-    inf = km.infer("Give me a cup", "cup_table", percepts("cup_table"), ["respectful(obj_human)", "extendedHand(obj_human,left)"])
+    context = ["respectful(obj_human)", "extendedHand(obj_human,left)"]
+    inf = km.infer("Give me a cup", "cup_table", acted_out(percepts("cup_table"), context), context)
     assert set(inf.constraints) == {"constraint(transfer_object,robot_group,dual_arm)",
                                    "constraint(transfer_object,goal_position,person_hand)"}
 
