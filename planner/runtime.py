@@ -209,6 +209,7 @@ def _outcome(command: str, options: RunOptions, rec: Any) -> dict[str, Any]:
             for p in rec.primitive_plan
         ],
         "executed": list(rec.executed),
+        "attempts": rec.attempts,
         "final_states": list(rec.final_states),
         "transitions": [t.as_dict() for t in rec.transitions],
         "retries": rec.retries,

@@ -26,6 +26,7 @@ _EXPECT_KEYS = {
     "primitives",
     "primitives_include",
     "primitives_exclude",
+    "executed_include",
     "transitions_include",
     "success",
     "status",
@@ -196,6 +197,8 @@ def check_expectations(expect: Mapping[str, Any], outcome: Mapping[str, Any]) ->
     for name in expect.get("primitives_exclude", []):
         if name in _names(prims):
             problems.append(f"primitive {name} must not appear")
+    if "executed_include" in expect and not _subsequence(list(expect["executed_include"]), _names(outcome.get("executed", []))):
+        problems.append(f"executed actions {_names(outcome.get('executed', []))} lack the subsequence {expect['executed_include']}")
     if "transitions_include" in expect:
         states = [t["state"] if isinstance(t, Mapping) else str(t) for t in outcome.get("transitions", [])]
         if not _subsequence(list(expect["transitions_include"]), states):

@@ -165,6 +165,7 @@ class RunRecord:
     timings: dict[str, float] = field(default_factory=lambda: {"knowledge_reasoning": 0.0, "task_planning": 0.0, "motion_planning": 0.0, "robot_movement": 0.0, "total": 0.0})
     metrics: dict[str, float] = field(default_factory=dict)
     replans: list[dict[str, Any]] = field(default_factory=list)
+    attempts: list[dict[str, Any]] = field(default_factory=list)  # every plan made: compound + primitive atoms
 
 
 def _missing(states: set[str], atoms: Sequence[str]) -> list[str]:
@@ -279,13 +280,16 @@ class SystemManager:
                     rec.status = "no_plan"
                     return
                 continue
-            rec.compound_plan = plan.compound
+            if plan.compound or not rec.compound_plan:
+                rec.compound_plan = plan.compound
             self._go(rec, TaskState.GET_CONSTRAINTS, t0, " ".join(plan.compound))
             bound = tuple(self.knowledge.bind(beliefs, plan))
             rec.bound = bound
             self._go(rec, TaskState.DECODE_PLAN, t0, f"{len(bound)} constraint(s) bound")
             primitives = list(self.planner.decode(beliefs, plan, bound))
-            rec.primitive_plan = primitives
+            rec.attempts.append({"compound": list(plan.compound), "primitives": [p.atom for p in primitives]})
+            if primitives or not rec.primitive_plan:  # keep the last plan that had actions to show
+                rec.primitive_plan = primitives
             outcome = self._perform(rec, t0, primitives)
             if outcome is not False:  # True: succeeded; None: retries spent (both already in Standby)
                 return
