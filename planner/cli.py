@@ -63,6 +63,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("stamp: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # a failure of a module (the simulator, a planner library): said, not dumped
+        if args.debug:
+            raise
+        where = type(exc).__module__.split(".")[0]
+        print(f"stamp: error: {type(exc).__name__} in {where}: {exc} (run with --debug for the traceback)", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

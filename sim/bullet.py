@@ -15,6 +15,16 @@ import pybullet as pb
 from pybullet_utils import bullet_client
 
 
+def _flush_c_stdio() -> None:
+    """Flush C's stdio buffers (a banner printed into a pipe sits there until exit otherwise)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):
+        pass
+
+
 Client = bullet_client.BulletClient
 
 GEOM_BOX = pb.GEOM_BOX
@@ -43,6 +53,7 @@ def _quiet_stdout() -> Iterator[None]:
         with open(os.devnull, "w") as null:
             os.dup2(null.fileno(), fd)
             yield
+            _flush_c_stdio()
     finally:
         os.dup2(saved, fd)
         os.close(saved)
