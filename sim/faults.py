@@ -5,6 +5,7 @@ A scenario file names its fault in a ``[faults]`` table, e.g.::
     [faults]
     kind = "target_moved"      # target_moved | grasp_slip | door_shut | hand_withdrawn | pose_noise | obstacle_appears
     before = "approach_arm"    # fire just before the first primitive of this name (default: the first action)
+    before_args = ["obj_milk"] # ... whose arguments include these (optional)
     object = "obj_cup"         # what it acts on (kinds that need one)
     distance = 0.06            # m, for target_moved / obstacle_appears
     noise = 0.004              # m, for pose_noise
@@ -58,6 +59,8 @@ class FaultInjector:
             return
         want = self.spec.get("before")
         if want is not None and want != action:
+            return
+        if not set(self.spec.get("before_args", ())) <= set(args):
             return
         self.fired = True
         getattr(self, "_" + self.kind)(args)
