@@ -56,7 +56,8 @@ def plan_command(
         "command": command, "scene": scene, "context": list(inf.context), "goal": list(inf.goal),
         "states": list(inf.states), "constraints": list(inf.constraints), "status": result.status.value,
         "messages": list(result.messages), "compound_plan": [], "primitive_plan": [],
-        "timings": {"knowledge_reasoning": t1 - t0, "task_planning": t2 - t1},
+        "timings": {"knowledge_reasoning": inf.timings.get("knowledge_reasoning", t1 - t0), "task_planning": t2 - t1,
+                    "ontology_load": inf.timings.get("ontology_load_s", 0.0)},
     }
     if result.plan is not None and result.plan.steps:
         compound = result.plan.as_strings()
@@ -88,8 +89,15 @@ def _print_plan(out: dict[str, Any]) -> None:
 
 
 def _percept_source(args: argparse.Namespace) -> PerceptSource:
-    """``--percepts FILE`` (e.g. the situation after a failure) or the scene's fixture."""
-    if not getattr(args, "percepts", None):
+    """``--percepts FILE`` (e.g. the situation after a failure), ``--percepts fixture`` (the scene's
+    hand-written fixture), or by default what the robot perceives in the freshly built scene."""
+    choice = getattr(args, "percepts", None)
+    if not choice:
+        from planner.runtime import RunOptions, live_percepts
+
+        opts = RunOptions(scene=args.scene, context=tuple(args.context or ()), kb=args.kb, rules=args.rules)
+        return lambda _scene: live_percepts(opts)
+    if choice == "fixture":
         return fixture_percepts
     from reasoner.knowledge import read_facts
 
@@ -141,7 +149,7 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", default="cup_table")
     p.add_argument("--context", nargs="*", metavar="ATOM", help="situation facts, e.g. formal_serving")
     p.add_argument("--json", metavar="PATH")
-    p.add_argument("--percepts", metavar="FILE", help="percept facts (.lp) instead of the scene's fixture")
+    p.add_argument("--percepts", metavar="FILE", help="percept facts (.lp), or 'fixture'; default: perceive the built scene")
     p.add_argument("--max-horizon", type=int, default=Limits.max_horizon)
     p.add_argument("--time-limit", type=float, default=Limits.time_s, metavar="S")
     p.add_argument("--memory-limit", type=int, default=Limits.memory_mb, metavar="MB")
@@ -151,7 +159,7 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     q.add_argument("--scene", default="cup_table")
     q.add_argument("--context", nargs="*", metavar="ATOM")
     q.add_argument("--out", required=True, metavar="DIR")
-    q.add_argument("--percepts", metavar="FILE", help="percept facts (.lp) instead of the scene's fixture")
+    q.add_argument("--percepts", metavar="FILE", help="percept facts (.lp), or 'fixture'; default: perceive the built scene")
     q.add_argument("--lifted", action="store_true",
                    help="the library's schemas as ADL (Fast Downward and editors) instead of ground STRIPS (any planner)")
     q.set_defaults(handler=_cmd_pddl)
