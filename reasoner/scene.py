@@ -185,11 +185,12 @@ def scene_description(graph: rdflib.Graph, scene: str) -> dict[str, Any]:
         if robot_classes & set(classes):
             robot = {"name": name, "base": (_num(p, STAMP.posX), _num(p, STAMP.posY), math.radians(_num(p, STAMP.yaw)))}
             continue
-        parts = [_part(idx, n, name) for n in p.get(STAMP.hasShapePart, [])]
+        # Name order: rdflib's set order varies between runs, and the build order changes the physics.
+        parts = sorted((_part(idx, n, name) for n in p.get(STAMP.hasShapePart, [])), key=lambda d: d["name"])
         if not parts:
             raise KBError(f"{name} ({', '.join(_local(c) for c in idx.types(ind))}) has a pose but no shape parts: "
                           "give its class stamp:hasShapePart restrictions in kb/geometry.ttl")
-        affs = [_affordance(idx, n, name) for n in p.get(STAMP.hasAffordance, [])]
+        affs = sorted((_affordance(idx, n, name) for n in p.get(STAMP.hasAffordance, [])), key=lambda d: d["name"])
         is_drink = STAMP.Drink in classes
         particles = int(_num(p, STAMP.liquidParticles))
         contains = p.get(STAMP.contains)
@@ -209,7 +210,7 @@ def scene_description(graph: rdflib.Graph, scene: str) -> dict[str, Any]:
         located = p.get(STAMP.locatedIn)
         door_angle = p.get(STAMP.doorAngle)
         bodies.append({
-            "name": name, "classes": tuple(class_constant(_local(c)) for c in classes),
+            "name": name, "classes": tuple(sorted(class_constant(_local(c)) for c in classes)),
             "pose": _pose(p, ("posX", "posY", "posZ", "roll", "pitch", "yaw")),
             "parts": parts, "affordances": affs,
             "mass": _num(p, STAMP.massKg), "friction": _num(p, STAMP.friction, 0.8),

@@ -43,24 +43,13 @@ CASES: dict[int, dict[str, Any]] = {
 }
 
 
-def canonical(d: Any) -> Any:
-    """The scene description with its lists in name order: the reasoner's output order varies from run to run."""
-    if isinstance(d, dict):
-        return {k: canonical(v) for k, v in d.items()}
-    if isinstance(d, list) and d and all(isinstance(x, dict) and "name" in x for x in d):
-        return [canonical(x) for x in sorted(d, key=lambda x: x["name"])]
-    if isinstance(d, list):
-        return [canonical(x) for x in d]
-    return d
-
-
 def scene_spec(scene: str) -> Any:
-    """The SceneSpec of a knowledge-base scene, in a repeatable order."""
+    """The SceneSpec of a knowledge-base scene (scene_description keeps a repeatable order)."""
     from reasoner.paths import kb_dir
     from reasoner.scene import load_scene_graph, scene_description
     from sim.types import SceneSpec
 
-    return SceneSpec.from_dict(canonical(scene_description(load_scene_graph(kb_dir(), scene), scene)))
+    return SceneSpec.from_dict(scene_description(load_scene_graph(kb_dir(), scene), scene))
 
 
 def _world(scene: str, seed: int, cache: dict[str, Any]) -> Any:
