@@ -90,12 +90,17 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
     aff = obj.affordance(msg.target_affordance) if msg.target_affordance else None
     if msg.target_affordance and aff is None:
         return rec.fail(f"{obj.name} has no {msg.target_affordance} affordance")
+    if aff is None and obj.hinge is not None:  # a door is taken by its handle
+        aff = obj.affordance("door_handle")
     # no named part: the frontal grasp still closes on the part made for wrapping, if the object has one
     body = aff or obj.affordance("wrap")
     centre = np.asarray(body.pose.xyz) if body else _centre(obj)
     shoulder = np.asarray(ctx.shoulder(hand))
     if aff is not None and aff.kind == "grasp":  # a handle: come from outside, towards the object's centre
         base_yaw = yaw_of(_centre(obj) - centre)
+    elif aff is not None and aff.kind == "door_handle":  # square to the door, whichever hand: the fingers close round the bar
+        ax = np.array([math.cos(obj.pose.rpy[2]), math.sin(obj.pose.rpy[2])])
+        base_yaw = yaw_of(ax if float(np.dot(np.asarray(obj.pose.xyz[:2]) - centre[:2], ax)) > 0 else -ax)
     else:  # a side grasp from the robot's direction
         base_yaw = yaw_of(centre - shoulder)
     cands = []
@@ -175,6 +180,11 @@ def _handover_points(msg: BehaviorMessage, ctx: Ctx, hand: str, dual: bool = Fal
     g = np.asarray(goal.xyz, float)
     if msg.goal_name == "person_hand":
         return [g + np.array([0.0, 0.0, HAND_CLEARANCE]), g + np.array([0.0, 0.0, HAND_CLEARANCE + 0.01])]
+    if msg.goal_name == "person_reach":  # just above where the held-out palm will be, or a little towards the robot
+        s = np.asarray(ctx.shoulder(hand), float)
+        u = np.append(s[:2] - g[:2], 0.0)
+        u /= max(float(np.linalg.norm(u)), 1e-9)
+        return [g + u * d + np.array([0.0, 0.0, HAND_CLEARANCE + dz]) for d in (0.03, 0.0, 0.05, -0.03, -0.05) for dz in (0.0, 0.01)]
     s = np.asarray(ctx.shoulder(hand), float)
     if dual:  # both hands work in front of the chest, between the shoulders
         s = 0.5 * (s + np.asarray(ctx.shoulder("right_hand" if hand == "left_hand" else "left_hand"), float))
@@ -196,7 +206,8 @@ def _handover_points(msg: BehaviorMessage, ctx: Ctx, hand: str, dual: bool = Fal
 
 
 def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
-    """Carry the held object to the person (or the extended hand), turned as the affordance asks."""
+    """Carry the held object to the person's hand (extended, or where it reaches when held out), turned as the
+    affordance asks; a final ``handover`` step has the person take it and the hand(s) open."""
     rec = Recorder("TransferObject", opts)
     hand, held = msg.hand or "left_hand", msg.held_object
     if not held or msg.target_object is None:
@@ -205,7 +216,7 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
     points = _handover_points(msg, ctx, hand, msg.robot_group.startswith("dual"))
     if not points:
         return rec.fail("no goal position")
-    person = np.asarray(msg.goal_position.xyz)  # type: ignore[union-attr]
+    person = _facing_point(msg)
     tp, tq = ctx.tool_pose(hand)
     m_tool = matrix_from_quat(tq)
     obj_c = np.asarray(obj.pose.xyz)
@@ -224,7 +235,7 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
             turns = [across, across - 0.4 * np.sign(across), 0.0]
         else:  # hold it out pointing at the person, or as it is held now
             ahead = wrap_angle(yaw_of(person - point) - yaw_of(m_tool[:, 2]))
-            turns = [ahead, ahead / 2, 0.0, ahead + 0.3, ahead - 0.3]
+            turns = [ahead, ahead / 2, 0.0, ahead + 0.3, ahead - 0.3, 0.4, -0.4, 0.8, -0.8]
         for rank, t in enumerate(turns):
             r = rot_z(t)
             cands.append((rank, r @ m_tool, point + r @ rel))
@@ -258,7 +269,18 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
             return rec.fail(GOAL_COLLISION if down is not None else NO_IK)
         steps.append(timed(ctx, names, down, ctx.velocity(names), slow=SLOW))
         got = (down[-1], got[1])
-    return rec.done(steps, goal=tuple(float(v) for v in ctx.tool_pose_at(hand, names, got[0])[0]), joints=names)
+    steps.append(Step("handover", hand=hand))
+    return rec.done(steps, goal=tuple(float(v) for v in ctx.tool_pose_at(hand, names, got[0])[0]), joints=names,
+                    person=msg.goal_object)
+
+
+def _facing_point(msg: BehaviorMessage) -> np.ndarray:
+    """What the offered part should face: the person's body for a held-out-hand goal, else the goal itself."""
+    if msg.goal_name == "person_reach":
+        body = next((o for o in (*msg.static_objects, *msg.dynamic_objects) if o.name == msg.goal_object), None)
+        if body is not None:
+            return np.asarray(body.pose.xyz, float)
+    return np.asarray(msg.goal_position.xyz, float)  # type: ignore[union-attr]
 
 
 def _support_poses(centre: np.ndarray, far: np.ndarray, half: float, other: str) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -304,7 +326,9 @@ def _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps) -> Moti
             res = plan_path(ctx, rec, both, valid, start, [goal], len(rec.queries))
             if res.ok:
                 steps.append(timed(ctx, both, res.path, ctx.velocity(both), slow=ARM_SPEED))
-                return rec.done(steps, goal=tuple(float(v) for v in p), joints=both, second_hand=tuple(float(v) for v in p2))
+                steps.append(Step("handover", hand=f"{hand},{other}"))  # the person takes it; both hands open
+                return rec.done(steps, goal=tuple(float(v) for v in p), joints=both, second_hand=tuple(float(v) for v in p2),
+                                person=msg.goal_object)
             reason = res.reason or NO_PATH
     return rec.fail(reason)
 

@@ -9,49 +9,113 @@ from typing import Callable, Sequence
 import numpy as np
 
 from planner.motion.geometry import wrap_angle, yaw_of
-from planner.motion.message import BehaviorMessage
+from planner.motion.message import BehaviorMessage, ObjectMsg
 from planner.motion.ompl_backend import PlanOptions
-from planner.motion.plan_util import (GOAL_COLLISION, NO_PATH, Ctx, MotionResult, Recorder,
-                                      timed)
+from planner.motion.plan_util import (GOAL_COLLISION, NO_PATH, Ctx, MotionResult, Recorder, Step, cartesian_path,
+                                      check_segments, plan_path, timed)
 from planner.motion.arm import _centre
 
 BASE_HALF = (0.25, 0.23)  # the base's footprint (half sizes, m) as the 2D map sees it
 BASE_CLEARANCE = 0.03
 WORK_GAP = 0.3  # room between the base and a floor-standing target, for the arms to work in
 BASE_HEIGHT = 0.35  # objects whose box starts above this pass over the base (things on tables)
+DOOR_GAP = 0.2  # room between the base and a closed door: the hands at home reach 0.18 m past the base, the handle must stay in reach
+DOOR_CLOSED = math.radians(10.0)
+ARMS_CENTRE, ARMS_HALF = (0.33, -0.015), (0.12, 0.265)  # the arms at home, in the base frame (m)
+CARRY_LIFT = 0.05  # a held object leaves its support by this much before the base drives
+STOWED = 0.15  # rad: an arm this near its home posture is left as it is
+OPEN_GAP = 0.12  # ... and an open cabinet: the hands at home stay out of it, the arm reaches in
 
 
-def _footprints(msg: BehaviorMessage) -> list[tuple[float, float, float, float]]:
-    """The 2D map: xy boxes of everything the base could hit."""
-    out = []
+def closed_door_handle(tgt: ObjectMsg | None) -> tuple[np.ndarray, float] | None:
+    """The handle centre of ``tgt``'s closed door and the yaw of the door's outward normal, if it has one."""
+    if tgt is None or tgt.hinge is None or tgt.door_angle is None or tgt.door_angle > DOOR_CLOSED:
+        return None
+    h = tgt.affordance("door_handle")
+    if h is None:
+        return None
+    p = np.asarray(h.pose.xyz)
+    yaw = tgt.pose.rpy[2]
+    ax = np.array([math.cos(yaw), math.sin(yaw)])  # the object's x axis; the door is on one side of it
+    side = 1.0 if float(np.dot(p[:2] - np.asarray(tgt.pose.xyz[:2]), ax)) > 0 else -1.0
+    return p, yaw_of(side * ax)
+
+
+def _front(o: ObjectMsg) -> np.ndarray | None:
+    """The outward normal (xy unit vector) of the side of ``o`` its door's hinge is on, if it has a door."""
+    if o.hinge is None:
+        return None
+    yaw = o.pose.rpy[2]
+    ax = np.array([math.cos(yaw), math.sin(yaw)])
+    return ax if float(np.dot(np.asarray(o.hinge[0][:2]) - np.asarray(o.pose.xyz[:2]), ax)) > 0 else -ax
+
+
+def _split_door(o: ObjectMsg) -> list[tuple[float, float, float, float]]:
+    """An open door's cabinet and its door leaf as separate boxes (their union box would hide the opening).
+
+    The cabinet is the union box cut at the hinge's plane (exact for a cabinet square to the world
+    axes); the leaf is a row of small boxes from the hinge to just past the handle.
+    """
+    x0, y0, x1, y1 = o.box[0][0], o.box[0][1], o.box[1][0], o.box[1][1]
+    front, handle = _front(o), o.affordance("door_handle")
+    if front is None or handle is None or o.door_angle is None or o.door_angle <= DOOR_CLOSED:
+        return [(x0, y0, x1, y1)]
+    h = np.asarray(o.hinge[0][:2])  # type: ignore[index]
+    cut = [x0, y0, x1, y1]
+    k = int(np.argmax(np.abs(front)))
+    if front[k] > 0:
+        cut[2 + k] = min(cut[2 + k], h[k] + 0.03)
+    else:
+        cut[k] = max(cut[k], h[k] - 0.03)
+    out = [tuple(cut)]
+    d = np.asarray(handle.pose.xyz[:2]) - h
+    length = float(np.linalg.norm(d)) + 0.06
+    u = d / max(float(np.linalg.norm(d)), 1e-9)
+    n = int(math.ceil(length / 0.05))
+    for i in range(n + 1):
+        p = h + u * (length * i / n)
+        out.append((p[0] - 0.03, p[1] - 0.03, p[0] + 0.03, p[1] + 0.03))
+    return out  # type: ignore[return-value]
+
+
+def _footprints(msg: BehaviorMessage) -> tuple[list[tuple[float, float, float, float]], list[tuple[float, float, float, float]]]:
+    """The 2D map: xy boxes of everything the base could hit, and the door leaves the arms could hit."""
+    out, leaves = [], []
     for o in (*msg.static_objects, *msg.dynamic_objects, *([msg.target_object] if msg.target_object else [])):
         if o.box[0][2] < BASE_HEIGHT:
-            out.append((o.box[0][0], o.box[0][1], o.box[1][0], o.box[1][1]))
-    return out
+            own = _split_door(o)
+            out.append(own[0])
+            leaves.extend(own[1:])
+    return out, leaves
 
 
-def base_validity(boxes: Sequence[tuple[float, float, float, float]], clearance: float = BASE_CLEARANCE) -> Callable[[Sequence[float]], bool]:
-    """(x, y, yaw) -> the base rectangle, grown by ``clearance``, overlaps no box (separating axes)."""
+def _hits(cx: float, cy: float, yaw: float, hx: float, hy: float, box: tuple[float, float, float, float]) -> bool:
+    """The rectangle (centre, yaw, half sizes) overlaps the axis-aligned box (separating axes)."""
+    x0, y0, x1, y1 = box
+    bhx, bhy = (x1 - x0) / 2, (y1 - y0) / 2
+    dx, dy = cx - (x0 + x1) / 2, cy - (y0 + y1) / 2
+    ca, sa = math.cos(yaw), math.sin(yaw)
+    if abs(dx) > hx * abs(ca) + hy * abs(sa) + bhx or abs(dy) > hx * abs(sa) + hy * abs(ca) + bhy:
+        return False  # separated along a world axis
+    if abs(dx * ca + dy * sa) > hx + bhx * abs(ca) + bhy * abs(sa):
+        return False  # ... or along the rectangle's own
+    return abs(-dx * sa + dy * ca) <= hy + bhx * abs(sa) + bhy * abs(ca)
+
+
+def base_validity(boxes: Sequence[tuple[float, float, float, float]], clearance: float = BASE_CLEARANCE,
+                  tall: Sequence[tuple[float, float, float, float]] = ()) -> Callable[[Sequence[float]], bool]:
+    """(x, y, yaw) -> the base rectangle, grown by ``clearance``, overlaps no box; nor do the arms
+    (at home, reaching out in front of the base) overlap a ``tall`` box (a door leaf at their height)."""
     hx, hy = BASE_HALF[0] + clearance, BASE_HALF[1] + clearance
+    (ox, oy), (ax, ay) = ARMS_CENTRE, ARMS_HALF
 
     def valid(q: Sequence[float]) -> bool:
         x, y, yaw = q[0], q[1], q[2]
-        c, s = abs(math.cos(yaw)), abs(math.sin(yaw))
-        ex, ey = hx * c + hy * s, hx * s + hy * c  # the rotated rectangle's xy half extents
-        for x0, y0, x1, y1 in boxes:
-            bx, by = (x0 + x1) / 2, (y0 + y1) / 2
-            bhx, bhy = (x1 - x0) / 2, (y1 - y0) / 2
-            dx, dy = x - bx, y - by
-            if abs(dx) > ex + bhx or abs(dy) > ey + bhy:
-                continue  # separated along a world axis
-            ca, sa = math.cos(yaw), math.sin(yaw)
-            # the base's own axes
-            if abs(dx * ca + dy * sa) > hx + bhx * abs(ca) + bhy * abs(sa):
-                continue
-            if abs(-dx * sa + dy * ca) > hy + bhx * abs(sa) + bhy * abs(ca):
-                continue
+        if any(_hits(x, y, yaw, hx, hy, b) for b in boxes):
             return False
-        return True
+        c, s = math.cos(yaw), math.sin(yaw)
+        cx, cy = x + ox * c - oy * s, y + ox * s + oy * c
+        return not any(_hits(cx, cy, yaw, ax + clearance, ay + clearance, b) for b in tall)
 
     return valid
 
@@ -67,20 +131,88 @@ def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], ba
     c = _centre(tgt) if msg.goal_name != "person_hand" else np.asarray(msg.goal_position.xyz)  # type: ignore[union-attr]
     cur = msg.current_position.xyz if msg.current_position else (0.0, 0.0, 0.0)
     home = yaw_of(np.asarray(cur[:2]) - c[:2])  # from the target towards where the robot is now
+    door = closed_door_handle(tgt)
+    front = _front(tgt)
+    if door is not None:  # a closed door is opened by its handle: face the handle, square to the door
+        c, home = door[0], door[1]
+    elif front is not None:  # an open one: face the opening, square to it
+        inside = tgt.affordance("contain")
+        c, home = (np.asarray(inside.pose.xyz) if inside else c), yaw_of(front)
     found = []
     offsets = [math.radians(d) for d in range(-150, 181, 30)]
+    # beside an open door the arms may need the base shifted along the opening, away from the leaf
+    shifts = (0.0, 0.04, -0.04, 0.08, -0.08) if front is not None and door is None else (0.0,)
     for off in offsets:
         a = home + off
         u = np.array([math.cos(a), math.sin(a)])
-        for k in range(45):  # march out until the footprint is free, but stay within reach
-            d = standoff + 0.02 * k
-            q = (float(c[0] + u[0] * d), float(c[1] + u[1] * d), wrap_angle(a + math.pi))
-            if valid(q):
-                found.append((d + 0.15 * abs(off), q))
-                break
+        for shift in shifts:
+            for k in range(45):  # march out until the footprint is free, but stay within reach
+                d = standoff + 0.02 * k
+                q = (float(c[0] + u[0] * d - u[1] * shift), float(c[1] + u[1] * d + u[0] * shift), wrap_angle(a + math.pi))
+                if valid(q):
+                    found.append((d + 0.15 * abs(off) + abs(shift), q))
+                    break
     if baseline:
         return [q for _, q in found]
     return [q for _, q in sorted(found)]
+
+
+def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: str) -> list[Step] | None:
+    """Lift what the hand holds off its support and draw it in towards the shoulder, so that it
+    leaves a shelf or a cabinet before the base drives (it would be dragged along otherwise)."""
+    from planner.motion.arm import _support_of, arm_joints
+
+    obj = next(o for o in msg.dynamic_objects if o.name == held)
+    names = arm_joints(hand)
+    q0 = ctx.joint_positions(names)
+    p0, orn = ctx.tool_pose(hand)
+    up = (p0[0], p0[1], p0[2] + CARRY_LIFT)
+    sh = np.asarray(ctx.shoulder(hand))
+    d = sh[:2] - np.asarray(p0[:2])
+    u = d / max(float(np.linalg.norm(d)), 1e-9)
+    valid = ctx.validity(names, held=[held], ignore=_support_of(msg, obj))
+    lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3)
+    if lifted is None or not check_segments(valid, lifted):
+        return None
+    vel = ctx.velocity(names)
+    steps = [timed(ctx, names, lifted, vel, slow=0.25)]
+    for back in (0.2, 0.14, 0.08):  # as far in as the arm goes
+        end = (up[0] + u[0] * back, up[1] + u[1] * back, up[2])
+        drawn = cartesian_path(ctx, hand, names, lifted[-1], (up, orn), (end, orn), n=4)
+        if drawn is not None and check_segments(ctx.validity(names, held=[held]), drawn):
+            steps.append(timed(ctx, names, drawn, vel, slow=0.4))
+            break
+    return steps
+
+
+def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | None:
+    """Empty arms left out (on a door handle just let go) back off and go home before the base drives."""
+    from planner.motion.arm import arm_joints, retreat
+    from sim.types import ARM_JOINTS
+
+    world = getattr(ctx, "world", None)
+    steps: list[Step] = []
+    for hand in ARM_JOINTS:
+        held = world.held_by(hand) if world is not None else None
+        if held and any(o.name == held and not o.static for o in msg.dynamic_objects):
+            carry = _carry_in(ctx, rec, msg, hand, held)
+            if carry is None:
+                return None
+            steps += carry
+            continue
+        if world is None or held:
+            continue  # a door handle stays held
+        names = arm_joints(hand)
+        q, home = ctx.joint_positions(names), ctx.home(names)
+        if max(abs(a - b) for a, b in zip(q, home)) < STOWED:
+            continue
+        back = retreat(ctx, rec, hand, names, q) or [q]
+        res = plan_path(ctx, rec, names, ctx.validity(names), back[-1], [home], len(rec.queries))
+        if not res.ok:
+            return None
+        vel = ctx.velocity(names)
+        steps += [timed(ctx, names, back, vel, slow=0.5), timed(ctx, names, res.path, vel, slow=0.6)]
+    return steps
 
 
 def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
@@ -89,18 +221,24 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
     from sim.types import BASE_JOINTS
 
     rec = Recorder("MoveBase", opts)
-    boxes = _footprints(msg)
-    valid = base_validity(boxes)
+    stow = _stow_arms(ctx, rec, msg)
+    if stow is None:
+        return rec.fail("cannot lift the held object or bring the free arm home before driving")
+    boxes, leaves = _footprints(msg)
+    valid = base_validity(boxes, tall=leaves)
     start = ctx.joint_positions(BASE_JOINTS)
     if not valid(start):  # started touching: plan with no clearance rather than refuse to move
-        valid = base_validity(boxes, 0.0)
+        valid = base_validity(boxes, 0.0, leaves)
+        if not valid(start):  # next to the door it just opened
+            valid = base_validity(boxes, 0.0)
     goal_valid = valid
     tgt = msg.target_object
     if tgt is not None and tgt.box[0][2] < BASE_HEIGHT:  # standing on the floor (a person, a fridge): leave room to work
-        g = WORK_GAP
-        grown = [b for b in boxes if b != (tgt.box[0][0], tgt.box[0][1], tgt.box[1][0], tgt.box[1][1])]
-        grown.append((tgt.box[0][0] - g, tgt.box[0][1] - g, tgt.box[1][0] + g, tgt.box[1][1] + g))
-        goal_valid = base_validity(grown)
+        g = WORK_GAP if tgt.hinge is None else DOOR_GAP if closed_door_handle(tgt) is not None else OPEN_GAP
+        own = _split_door(tgt)
+        b0 = own[0]
+        grown = [b for b in boxes if b != b0] + [(b0[0] - g, b0[1] - g, b0[2] + g, b0[3] + g)]
+        goal_valid = base_validity(grown, tall=leaves)
     goals = base_goal(msg, goal_valid, baseline)
     if not goals:
         return rec.fail(GOAL_COLLISION if msg.target_object else "no goal position")
@@ -124,7 +262,7 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         if len(last) == 2:
             yaw = path[-1][2]
             path.append((g[0], g[1], yaw))
-        steps = [timed(ctx, BASE_JOINTS, path, ctx.velocity(BASE_JOINTS), acc_factor=1.0, slow=0.8)]
+        steps = [*stow, timed(ctx, BASE_JOINTS, path, ctx.velocity(BASE_JOINTS), acc_factor=1.0, slow=0.8)]
         return rec.done(steps, goal=g)
     return rec.fail(reason)
 
