@@ -26,9 +26,7 @@
 #const level_mm = 150.        % ... when it stands on about the same level
 #const touch_mm = 30.         % an object this close above a support stands on it
 #const person_grasp_mm = 120. % an object this close to a person's hand is held by the person
-#const grip_margin_mm = 40.   % ... or the hand this close to the object's bounds
-#const person_reach_mm = 600. % a person reaches this far from the shoulder
-#const waist_drop_mm = 600.   % ... and not lower than this below it
+#const grip_margin_mm = 70.   % ... or the hand this close to the object's bounds (a 45 mm palm under it, a little gap)
 
 robot_hand(H) :- isa(H, robot_hand).
 person(P) :- isa(P, person).
@@ -50,10 +48,6 @@ graspedBy(P, O) :- person_hand(P, _, HX, HY, HZ), aabb(O, X0, Y0, Z0, X1, Y1, Z1
                    HY <= Y1 + grip_margin_mm, Z0 - grip_margin_mm <= HZ, HZ <= Z1 + grip_margin_mm.
 graspedBy(P, O) :- person_hand(P, _, HX, HY, HZ), centre(O, X, Y, Z), portable_thing(O), not aabb(O, _, _, _, _, _, _),
                    (X-HX)**2 + (Y-HY)**2 + (Z-HZ)**2 <= person_grasp_mm**2.
-% A person takes what a robot hand presents within the person's reach, above the waist (the
-% simulated person does not move; a real one would take it from there: the paper's handover).
-graspedBy(P, O) :- robot_hand(H), graspedBy(H, O), person_shoulder(P, _, SX, SY, SZ), centre(O, X, Y, Z),
-                   (X-SX)**2 + (Y-SY)**2 + (Z-SZ)**2 <= person_reach_mm**2, Z >= SZ - waist_drop_mm.
 portable_thing(O) :- thing(O), not isa(O, furniture), not on_furniture(O).
 on_furniture(O) :- on(O, S), isa(S, furniture).
 % Holding a tray holds what stands on it (formal serving hands over the tray with the milk).

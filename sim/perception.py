@@ -2,7 +2,7 @@
 
 What the paper's perception hands the reasoner: object 6D poses in the world and in the robot base
 frame, bounds, affordance boxes in the world, robot state (base, gripper opening, finger contacts,
-tool and shoulder points), door angles, a person's hands and shoulders, and where the liquid
+tool and shoulder points), door angles, a person's hands, shoulders and held-out hand points, and where the liquid
 particles are. Optional seeded Gaussian noise perturbs object poses (not the robot's own state).
 """
 
@@ -100,7 +100,7 @@ def perceive(world: "World", noise: float = 0.0, seed: int | None = None) -> Per
 
 
 def _person(world: "World", name: str, add: Callable[..., None]) -> None:
-    """person_hand / person_shoulder facts of a body whose parts carry a side (a person's arms and hands)."""
+    """person_hand / person_shoulder / person_reach facts of a body whose parts carry a side (a person's arms and hands)."""
     b = world.built(name)
     for part in b.spec.parts:
         if not part.side:
@@ -113,6 +113,8 @@ def _person(world: "World", name: str, add: Callable[..., None]) -> None:
         elif part.joint is not None:  # the hand, attached to the arm
             hp, _ = bullet.multiply(fp, fq, part.pose.xyz, (0, 0, 0, 1))
             add("person_hand", name, part.side, *(mm(v) for v in hp))
+    for side, rp in sorted(world.person_reach(name).items()):  # where each hand is when held out
+        add("person_reach", name, side, *(mm(v) for v in rp))
 
 
 def _wrap(a: float) -> float:

@@ -17,7 +17,8 @@ API (poses are ``(position, quaternion xyzw)`` tuples in the world frame, metres
   moves with its hand), ``link_pose(link)``, ``tool_pose(hand)``, ``ik(hand, pos, orn, seeds, use_waist)``
 - motion: ``follow(traj) -> ExecResult``, ``open_hand(hand)``, ``close_hand(hand)``, ``held_by(hand)``,
   ``step()``, ``step_seconds(s)``, ``sim_time``, ``save_state()`` / ``restore_state(id)``
-- people: ``set_person_hand(person, side, extended)``
+- people: ``set_person_hand(person, side, extended)``, ``person_reach(person)`` (side -> held-out hand point),
+  ``person_take(person, obj)`` (the person's nearer hand takes ``obj``)
 - liquids: ``liquid_fraction(drink, container)``, ``spill_fraction(drink)``, ``particles[drink]``
 - pictures: ``render(png, camera)``, ``start_recording()``, ``frames``, ``save_gif(path)``; ``close()``
 
@@ -144,6 +145,29 @@ class World:
                 self._set_arm(b, j, part, extended)
                 return
         raise SimError(f"{person} has no {side} arm (a part with stamp:side {side!r} and a joint)")
+
+    def person_reach(self, person: str) -> dict[str, tuple[float, float, float]]:
+        """Where each of a person's hands is when held out (its arm's joint at the upper limit): side -> point.
+
+        Read by turning each arm there and back at once (no physics step): the body is unchanged.
+        """
+        b = self.built(person)
+        out: dict[str, tuple[float, float, float]] = {}
+        for arm, j in b.revolute.items():
+            spec = next(p for p in b.spec.parts if p.name == arm)
+            if not spec.side or spec.joint is None:
+                continue
+            hand = next((p for p in b.spec.parts if p.side == spec.side and p.joint is not None
+                         and p.name not in b.revolute), None)
+            if hand is None:
+                continue
+            angle, vel = self.client.getJointState(b.id, j)[:2]
+            self.client.resetJointState(b.id, j, spec.joint.upper)
+            fp, fq = self.part_frame(person, hand.name)
+            hp, _ = bullet.multiply(fp, fq, hand.pose.xyz, (0, 0, 0, 1))
+            self.client.resetJointState(b.id, j, angle, vel)
+            out[spec.side] = (float(hp[0]), float(hp[1]), float(hp[2]))
+        return out
 
     def person_take(self, person: str, obj: str, reach: float = 0.15) -> str | None:
         """The person takes ``obj`` with the nearer hand if its middle is within ``reach`` m of it; returns the side or None.

@@ -79,7 +79,18 @@ def world_view(world: Any) -> WorldView:
     tools = {h: Pose6D(tuple(world.tool_pose(h)[0]), _rpy(world.tool_pose(h)[1])) for h in TOOL_LINKS}  # type: ignore[arg-type]
     holding = {h: world.held_by(h) for h in TOOL_LINKS if world.held_by(h)}
     base = world.robot.base_pose()
-    return WorldView(objects, tuple(base), tools, holding, person_hands, extended, door_angles)  # type: ignore[arg-type]
+    reach = {name: world.person_reach(name) for name in person_hands}
+    return WorldView(objects, tuple(base), tools, holding, person_hands, extended, door_angles, reach)  # type: ignore[arg-type]
+
+
+def _extended(world: Any, person: str, side: str) -> bool:
+    """Whether a person's ``side`` arm is held out (its joint past the middle of its range, towards the upper limit)."""
+    b = world.built(person)
+    for part, j in b.revolute.items():
+        spec = next(p for p in b.spec.parts if p.name == part)
+        if spec.side == side and spec.joint is not None:
+            return world.client.getJointState(b.id, j)[0] > 0.5 * (spec.joint.lower + spec.joint.upper)
+    return False
 
 
 class SimContext:
@@ -238,6 +249,8 @@ class BehaviorManager:
                 r = self.world.close_hand(step.hand)
             elif step.kind == "open_hand":
                 r = self.world.open_hand(step.hand)
+            elif step.kind == "handover":
+                r = self.handover(str(result.details.get("person", "")), step.hand.split(","))
             else:
                 t0 = self.world.sim_time
                 self.world.step_seconds(step.seconds)
@@ -248,6 +261,32 @@ class BehaviorManager:
             if not r.ok:
                 return ExecResult(False, total, r.message)
         return ExecResult(True, total, "; ".join(notes))
+
+    def handover(self, person: str, hands: Sequence[str]) -> ExecResult:
+        """The person takes what ``hands`` hold: holds out the nearer hand, takes it; then the grippers open."""
+        w = self.world
+        held = next((w.held_by(h) for h in hands if w.held_by(h)), None)
+        if held is None:
+            return ExecResult(False, 0.0, "nothing to hand over: the hand holds nothing")
+        if person not in w.bodies:
+            return ExecResult(False, 0.0, f"no person to hand {held} to")
+        reach = w.person_reach(person)
+        if not reach:
+            return ExecResult(False, 0.0, f"{person} has no hand to take {held} with")
+        centre = w.body_pose(held)[0]
+        side = min(sorted(reach), key=lambda s: math.dist(reach[s], centre))  # the hand nearer the object
+        if not _extended(w, person, side):
+            w.set_person_hand(person, side, True)
+        t0 = w.sim_time
+        if w.person_take(person, held) is None:
+            return ExecResult(False, w.sim_time - t0, f"the person could not take {held}")
+        total = 0.0
+        for h in hands:
+            r = w.open_hand(h)
+            total += r.sim_time
+            if not r.ok:
+                return ExecResult(False, total, r.message)
+        return ExecResult(True, total, "")
 
     def finger_joints(self, hand: str) -> tuple[str, ...]:
         return FINGER_JOINTS[hand]

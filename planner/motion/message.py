@@ -69,6 +69,7 @@ class WorldView:
     person_hands: Mapping[str, Mapping[str, Vec3]] = field(default_factory=dict)  # person -> side -> hand position
     extended: Mapping[str, str] = field(default_factory=dict)  # person -> side of the extended hand
     door_angles: Mapping[str, float] = field(default_factory=dict)  # object -> door angle (rad)
+    person_reach: Mapping[str, Mapping[str, Vec3]] = field(default_factory=dict)  # person -> side -> held-out hand point
 
 
 @dataclass(frozen=True)
@@ -81,7 +82,7 @@ class BehaviorMessage:
     hand: str | None  # the acting hand (the first of both for dual_arm)
     current_position: Pose6D | None  # end-effector (or base) pose now
     goal_position: Pose6D | None  # where the motion should end (None: the behavior derives it)
-    goal_name: str = ""  # what the goal is: a person, person_hand, an object, a place
+    goal_name: str = ""  # what the goal is: a person, person_hand, person_reach (a held-out hand), an object, a place
     goal_object: str = ""  # the individual the goal belongs to (the person whose hand it is)
     target_object: ObjectMsg | None = None
     target_affordance: str = ""  # the affordance kind a constraint names (wrap, grasp, ...)
@@ -133,6 +134,14 @@ def _group_for(hand: str | None, dual: bool) -> str:
     return "right_arm" if hand == "right_hand" else "left_arm"
 
 
+def _nearer_reach(world_view: WorldView, person: str) -> Vec3:
+    """The held-out hand point of ``person`` on the side nearer the robot base."""
+    bx, by = world_view.base[0], world_view.base[1]
+    sides = world_view.person_reach[person]
+    side = min(sorted(sides), key=lambda s: (sides[s][0] - bx) ** 2 + (sides[s][1] - by) ** 2)
+    return tuple(sides[side])  # type: ignore[return-value]
+
+
 def build_message(
     primitive_name: str,
     args: Sequence[str],
@@ -145,7 +154,8 @@ def build_message(
     Arguments are read by what they name (a robot hand, a perceived object, a person), not by
     position: the first object is the target, a second one the destination. Constraints then
     override: ``affordance`` sets the part to use, ``robot_group`` the arms, ``goal_position``
-    ``person_hand`` the goal (the person's extended hand), ``target_object`` the object acted on
+    ``person_hand`` the goal (the person's extended hand; without it a transfer goes to the point
+    the person's nearer hand reaches when held out), ``target_object`` the object acted on
     (the receiving container for pouring, the carried object for transfer).
 
     :param primitive_name: e.g. ``approach_arm``.
@@ -199,6 +209,8 @@ def build_message(
         side = world_view.extended.get(p)
         if side and p in world_view.person_hands and side in world_view.person_hands[p]:
             goal = Pose6D(tuple(world_view.person_hands[p][side]))  # type: ignore[arg-type]
+    elif primitive_name.startswith("transfer") and world_view.person_reach.get(person):
+        goal_name, goal = "person_reach", Pose6D(_nearer_reach(world_view, person))  # where the nearer hand reaches
     elif person and person in objs:
         goal = objs[person].pose
     elif primitive_name.startswith("transfer") and destination is not None:
