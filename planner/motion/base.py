@@ -167,20 +167,41 @@ def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: st
     q0 = ctx.joint_positions(names)
     p0, orn = ctx.tool_pose(hand)
     up = (p0[0], p0[1], p0[2] + CARRY_LIFT)
-    sh = np.asarray(ctx.shoulder(hand))
-    d = sh[:2] - np.asarray(p0[:2])
-    u = d / max(float(np.linalg.norm(d)), 1e-9)
     valid = ctx.validity(names, held=[held], ignore=_support_of(msg, obj))
     lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3)
     if lifted is None or not check_segments(valid, lifted):
         return None
     vel = ctx.velocity(names)
     steps = [timed(ctx, names, lifted, vel, slow=0.25)]
-    for back in (0.2, 0.14, 0.08):  # as far in as the arm goes
-        end = (up[0] + u[0] * back, up[1] + u[1] * back, up[2])
-        drawn = cartesian_path(ctx, hand, names, lifted[-1], (up, orn), (end, orn), n=4)
-        if drawn is not None and check_segments(ctx.validity(names, held=[held]), drawn):
-            steps.append(timed(ctx, names, drawn, vel, slow=0.4))
+    # then the waist upright and the object drawn in, held in front of the shoulder
+    from sim.types import BASE_JOINTS, WAIST_JOINTS
+
+    both = tuple(WAIST_JOINTS) + names
+    start = ctx.joint_positions(WAIST_JOINTS) + tuple(lifted[-1])
+    w_home = ctx.home(WAIST_JOINTS)
+    yaw = ctx.joint_positions(BASE_JOINTS)[2]
+    fwd = np.array([math.cos(yaw), math.sin(yaw)])
+    with ctx.assume(WAIST_JOINTS, w_home, {}):
+        sh = np.asarray(ctx.shoulder(hand))
+        goal = None
+        for reach in (0.34, 0.4, 0.28):
+            goal = ctx.ik(hand, (sh[0] + fwd[0] * reach, sh[1] + fwd[1] * reach, up[2]), orn, seeds=[lifted[-1]])
+            if goal is not None:
+                break
+    if goal is None:
+        return steps  # lifted, at least: nothing drags
+    valid = ctx.validity(both, held=[held])
+    res = plan_path(ctx, rec, both, valid, start, [tuple(w_home) + tuple(goal)], len(rec.queries))
+    if res.ok:
+        steps.append(timed(ctx, both, res.path, ctx.velocity(both), slow=0.4))
+        return steps
+    # out of a cabinet the free path is narrow: draw the object straight back towards the shoulder instead
+    p_up = np.asarray(up)
+    for back in (0.2, 0.15, 0.1):
+        end = (p_up[0] - fwd[0] * back, p_up[1] - fwd[1] * back, p_up[2])
+        drawn = cartesian_path(ctx, hand, both, start, (up, orn), (end, orn), n=6, use_waist=True)
+        if drawn is not None and check_segments(valid, drawn):
+            steps.append(timed(ctx, both, drawn, ctx.velocity(both), slow=0.4))
             break
     return steps
 

@@ -1,0 +1,73 @@
+"""The milk in the fridge (paper cases 7-8), behavior by behavior: open the door with the planner's
+hand, set the juice aside in the open fridge, take the milk out, put a carried object on the tray."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from planner.motion.bench_motion import scene_spec
+from planner.motion.manager import BehaviorManager, world_view
+from planner.motion.message import build_message
+from sim.world import World
+
+_SPEC: dict[str, object] = {}
+
+
+def _world() -> World:
+    if "spec" not in _SPEC:  # parsing the ontology is the slow part; the World is rebuilt per test
+        _SPEC["spec"] = scene_spec("kitchen_fridge")
+    return World(_SPEC["spec"], seed=0)  # type: ignore[arg-type]
+
+
+def _step(w: World, bm: BehaviorManager, name: str, args: list[str], cons=()):
+    res = bm.plan(build_message(name, args, list(cons), world_view(w)))
+    assert res.ok, f"{name}{args}: {res.reason}"
+    ex = bm.execute(res)
+    assert ex.ok, f"{name}{args}: {ex.message}"
+    return res
+
+
+def _open_fridge(w: World, bm: BehaviorManager, hand: str) -> None:
+    """open_container's primitives as the task planner decomposes them (no affordance constraint)."""
+    _step(w, bm, "approach_base", ["obj_fridge"])
+    _step(w, bm, "approach_arm", [hand, "obj_fridge", "obj_fridge"])
+    _step(w, bm, "close_hand", [hand])
+    assert w.held_by(hand) == "obj_fridge"
+    _step(w, bm, "open_door", [hand, "obj_fridge"])
+    _step(w, bm, "open_hand", [hand])
+    _step(w, bm, "approach_base", ["obj_fridge"])
+
+
+@pytest.fixture()
+def fridge():
+    w = _world()
+    yield w, BehaviorManager(w)
+    w.close()
+
+
+def test_the_right_hand_opens_the_door_and_the_base_faces_the_opening(fridge):
+    w, bm = fridge
+    _open_fridge(w, bm, "right_hand")
+    assert math.degrees(w.door_angle("obj_fridge")) > 80.0, "the door swung back while the robot moved"
+    x, y, yaw = w.robot.base_pose()
+    assert abs(yaw) < math.radians(5) and x < 2.0, "the base does not face the fridge's opening"
+    assert 0.95 < y < 1.45
+
+
+def test_relocate_the_juice_then_take_the_milk_out(fridge):
+    w, bm = fridge
+    _open_fridge(w, bm, "right_hand")
+    juice0 = w.body_pose("obj_juice")[0]
+    milk0 = w.body_pose("obj_milk")[0]
+    res = _step(w, bm, "relocate_obstacle", ["right_hand", "obj_juice", "obj_milk", "obj_fridge"])
+    assert w.held_by("right_hand") is None
+    juice1 = w.body_pose("obj_juice")[0]
+    # set aside on the same shelf, out of the milk's lane (states.lp: lane 90 mm)
+    assert abs(juice1[2] - juice0[2]) < 0.02 and abs(juice1[1] - milk0[1]) > 0.09
+    assert res.details["place"]
+    assert math.dist(w.body_pose("obj_milk")[0], milk0) < 0.02, "relocating the juice moved the milk"
+    _step(w, bm, "approach_arm", ["right_hand", "obj_milk", "obj_fridge"])
+    _step(w, bm, "close_hand", ["right_hand"])
+    assert w.held_by("right_hand") == "obj_milk"
