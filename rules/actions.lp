@@ -159,9 +159,6 @@ del(A, baseAt(Q)) :- action(A, move_base), A = move_base(P), place(Q), Q != P, n
 schema(open_door, primitive). param(open_door, 1, hand). param(open_door, 2, container).
 action(open_door(H,C), open_door) :- expand(open_door(H,C)).
 add(A, opened(C)) :- action(A, open_door), A = open_door(H,C).
-% the robot walks the door open about its hinge: it no longer stands in front of C afterwards
-% (so open_container's closing approach_base is not skipped)
-del(A, baseAt(C)) :- action(A, open_door), A = open_door(H,C).
 
 % 13 open_hand(H): open the gripper (planned before a grasp when the hand is closed)
 schema(open_hand, primitive). param(open_hand, 1, hand). plannable(open_hand).

@@ -157,6 +157,25 @@ def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], ba
     return [q for _, q in sorted(found)]
 
 
+def _path_free(valid: Callable[[Sequence[float]], bool], path: Sequence[Sequence[float]], step: float = 0.02) -> bool:
+    """Every segment of a base path free on the 2D map (the base validity is a plain function)."""
+    for a, b in zip(path, path[1:]):
+        n = max(1, int(math.ceil(max(abs(x - y) for x, y in zip(a, b)) / step)))
+        if not all(valid([x + (y - x) * k / n for x, y in zip(a, b)]) for k in range(1, n + 1)):
+            return False
+    return True
+
+
+def _yaw_in_limits(path: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
+    """The path with its yaw inside the base joint's limits (-pi..pi): shifted by a full turn if
+    that fits, else each yaw wrapped (the base turns the other way round where it would cross pi)."""
+    yaws = [q[2] for q in path]
+    for k in (0, -1, 1):
+        if all(-math.pi <= y + 2 * math.pi * k <= math.pi for y in yaws):
+            return [(q[0], q[1], q[2] + 2 * math.pi * k) for q in path]
+    return [(q[0], q[1], wrap_angle(q[2])) for q in path]
+
+
 def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: str) -> list[Step] | None:
     """Lift what the hand holds off its support and draw it in towards the shoulder, so that it
     leaves a shelf or a cabinet before the base drives (it would be dragged along otherwise)."""
@@ -283,6 +302,10 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         if len(last) == 2:
             yaw = path[-1][2]
             path.append((g[0], g[1], yaw))
+        path = _yaw_in_limits(path)
+        if not _path_free(valid, path):
+            reason = GOAL_COLLISION
+            continue
         steps = [*stow, timed(ctx, BASE_JOINTS, path, ctx.velocity(BASE_JOINTS), acc_factor=1.0, slow=0.8)]
         return rec.done(steps, goal=g)
     return rec.fail(reason)
