@@ -92,6 +92,10 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
         return rec.fail(f"{obj.name} has no {msg.target_affordance} affordance")
     if aff is None and obj.hinge is not None:  # a door is taken by its handle
         aff = obj.affordance("door_handle")
+    if aff is None and obj.affordance("wrap") is None:  # nothing to wrap (a tray): the handle nearest this hand
+        handles = [a for a in obj.affordances if a.kind == "grasp"]
+        if handles:
+            aff = min(handles, key=lambda a: math.dist(a.pose.xyz, ctx.shoulder(hand)))
     # no named part: the frontal grasp still closes on the part made for wrapping, if the object has one
     body = aff or obj.affordance("wrap")
     centre = np.asarray(body.pose.xyz) if body else _centre(obj)
@@ -104,6 +108,15 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
     else:  # a side grasp from the robot's direction
         base_yaw = yaw_of(centre - shoulder)
     cands = []
+    size = aff.size if aff is not None else (0.0, 0.0, 1.0)
+    if aff is not None and aff.kind == "grasp" and size[2] < min(size[0], size[1]):
+        # a flat handle (a tray's): from above, the fingers closing across its narrow side
+        along = aff.pose.rpy[2] + (0.0 if size[0] >= size[1] else math.pi / 2)
+        for pitch in (90, 80, 70):
+            for turn in (0.0, math.pi):
+                for down in (True, False):
+                    m = side_grasp(along + turn, down, math.radians(pitch))
+                    cands.append((m, centre - m[:, 2] * PREGRASP_M))
     for off, pitch in _grasp_angles(baseline):
         for down in (True, False):
             m = side_grasp(base_yaw + off, down, pitch)
@@ -115,12 +128,26 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
             for down in (True, False):
                 m = side_grasp(base_yaw + off, down, math.radians(75))
                 cands.append((m, top - m[:, 2] * PREGRASP_M))
+    reason = NO_IK
     for waist in (False, True):
         names = arm_joints(hand, waist)
         start = ctx.joint_positions(names)
         valid = ctx.validity(names)
         touch = ctx.validity(names, ignore=[obj.name])
-        got = _reach_goal(ctx, rec, hand, cands, valid, names, start)
+        first: list[Step] = []
+        with valid.preserved():
+            free = valid(start)
+        if not free:  # the open hand still round what it just let go: back out of it first (up, or along its axis)
+            pose = ctx.tool_pose(hand)
+            up = ((pose[0][0], pose[0][1], pose[0][2] + 0.08), pose[1])
+            back = cartesian_path(ctx, hand, names, start, pose, up, n=4, use_waist=waist) or retreat(ctx, rec, hand, names, start)
+            if back is None:
+                continue
+            with ctx.assume(names, back[-1], {}):
+                got = _reach_goal(ctx, rec, hand, cands, ctx.validity(names), names, back[-1])
+            first = [timed(ctx, names, back, ctx.velocity(names), slow=SLOW)]
+        else:
+            got = _reach_goal(ctx, rec, hand, cands, valid, names, start)
         if isinstance(got, str):
             reason = got
             continue
@@ -133,7 +160,7 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
             reason = NO_IK if final is None else GOAL_COLLISION
             continue
         vel = ctx.velocity(names)
-        return rec.done([timed(ctx, names, path, vel, slow=ARM_SPEED), timed(ctx, names, final, vel, slow=SLOW)],
+        return rec.done([*first, timed(ctx, names, path, vel, slow=ARM_SPEED), timed(ctx, names, final, vel, slow=SLOW)],
                         grasp=(tuple(float(v) for v in grasp_pose[0]), tuple(grasp_pose[1])), joints=names)
     return rec.fail(reason)
 

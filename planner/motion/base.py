@@ -23,6 +23,7 @@ DOOR_GAP = 0.2  # room between the base and a closed door: the hands at home rea
 DOOR_CLOSED = math.radians(10.0)
 ARMS_CENTRE, ARMS_HALF = (0.33, -0.015), (0.12, 0.265)  # the arms at home, in the base frame (m)
 CARRY_LIFT = 0.05  # a held object leaves its support by this much before the base drives
+HAND_HEIGHT = 0.8  # the arms at home pass over furniture lower than this (a table)
 STOWED = 0.15  # rad: an arm this near its home posture is left as it is
 OPEN_GAP = 0.12  # ... and an open cabinet: the hands at home stay out of it, the arm reaches in
 
@@ -133,6 +134,12 @@ def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], ba
     home = yaw_of(np.asarray(cur[:2]) - c[:2])  # from the target towards where the robot is now
     door = closed_door_handle(tgt)
     front = _front(tgt)
+    on_it = _standing_on(msg, tgt)
+    if on_it is not None and door is None and front is None:  # a table: stand by what stands on it, square to its nearest side
+        c = on_it
+        x0, y0, x1, y1 = tgt.box[0][0], tgt.box[0][1], tgt.box[1][0], tgt.box[1][1]
+        sides = [(c[0] - x0, math.pi), (x1 - c[0], 0.0), (c[1] - y0, -math.pi / 2), (y1 - c[1], math.pi / 2)]
+        home = min(sides, key=lambda e: e[0] - 0.05 * math.cos(wrap_angle(e[1] - home)))[1]
     if door is not None:  # a closed door is opened by its handle: face the handle, square to the door
         c, home = door[0], door[1]
     elif front is not None:  # an open one: face the opening, square to it
@@ -176,17 +183,35 @@ def _yaw_in_limits(path: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
     return [(q[0], q[1], wrap_angle(q[2])) for q in path]
 
 
+def riders(msg: BehaviorMessage, held: str) -> list[str]:
+    """Movable things standing on ``held`` (the milk on a carried tray): they travel with it."""
+    from planner.motion.arm import _support_of
+
+    return [o.name for o in msg.dynamic_objects if o.name != held and held in _support_of(msg, o)]
+
+
 def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: str) -> list[Step] | None:
     """Lift what the hand holds off its support and draw it in towards the shoulder, so that it
     leaves a shelf or a cabinet before the base drives (it would be dragged along otherwise)."""
+    from planner.motion.arm import arm_joints
+
+    names = arm_joints(hand)
+    q0 = ctx.joint_positions(names)
+    on = riders(msg, held)
+    with ctx.assume(names, q0, {o: hand for o in [held, *on]}):
+        return _carry_in_held(ctx, rec, msg, hand, [held, *on])
+
+
+def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, carried: list[str]) -> list[Step] | None:
     from planner.motion.arm import _support_of, arm_joints
 
+    held = carried[0]
     obj = next(o for o in msg.dynamic_objects if o.name == held)
     names = arm_joints(hand)
     q0 = ctx.joint_positions(names)
     p0, orn = ctx.tool_pose(hand)
     up = (p0[0], p0[1], p0[2] + CARRY_LIFT)
-    valid = ctx.validity(names, held=[held], ignore=_support_of(msg, obj))
+    valid = ctx.validity(names, held=carried, ignore=_support_of(msg, obj))
     lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3)
     if lifted is None or not check_segments(valid, lifted):
         return None
@@ -209,7 +234,7 @@ def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: st
                 break
     if goal is None:
         return steps  # lifted, at least: nothing drags
-    valid = ctx.validity(both, held=[held])
+    valid = ctx.validity(both, held=carried)
     res = plan_path(ctx, rec, both, valid, start, [tuple(w_home) + tuple(goal)], len(rec.queries))
     if res.ok:
         steps.append(timed(ctx, both, res.path, ctx.velocity(both), slow=0.4))
@@ -223,6 +248,17 @@ def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: st
             steps.append(timed(ctx, both, drawn, ctx.velocity(both), slow=0.4))
             break
     return steps
+
+
+def _standing_on(msg: BehaviorMessage, support: ObjectMsg) -> np.ndarray | None:
+    """The centre (xy, and the support's top) of the movable things standing on ``support``, if any."""
+    aff = support.affordance("support")
+    if aff is None:
+        return None
+    top = aff.pose.xyz[2] + aff.size[2] / 2
+    pts = [_centre(o) for o in msg.dynamic_objects
+           if abs(o.box[0][2] - top) < 0.03 and all(support.box[0][i] < _centre(o)[i] < support.box[1][i] for i in (0, 1))]
+    return np.mean(pts, axis=0) if pts else None
 
 
 def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | None:
@@ -273,7 +309,8 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
             valid = base_validity(boxes, 0.0)
     goal_valid = valid
     tgt = msg.target_object
-    if tgt is not None and tgt.box[0][2] < BASE_HEIGHT:  # standing on the floor (a person, a fridge): leave room to work
+    if tgt is not None and tgt.box[0][2] < BASE_HEIGHT and tgt.box[1][2] > HAND_HEIGHT:
+        # standing on the floor and taller than the hands reach over (a person, a fridge): leave room to work
         g = WORK_GAP if tgt.hinge is None else DOOR_GAP if closed_door_handle(tgt) is not None else OPEN_GAP
         own = _split_door(tgt)
         b0 = own[0]
