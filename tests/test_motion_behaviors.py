@@ -54,8 +54,10 @@ def test_wrap_grasp_then_handle_first_transfer(cup_world):
     bm = BehaviorManager(w)
     z0 = w.body_pose("obj_cup")[0][2]
     _grasp_mug(w, bm)
+    step(w, bm, "approach_base", ["obj_human"])  # the plan drives to the person before the handover
     res = step(w, bm, "transfer_object", ["right_hand", "obj_cup", "obj_human"], [("affordance", "grasp")])
-    assert w.held_by("right_hand") == "obj_cup"
+    assert w.held_by("right_hand") is None  # handed over: the person holds it, the gripper let go
+    assert "obj_cup" in (w.held_by("obj_human:left"), w.held_by("obj_human:right"))
     mug = np.asarray(w.body_pose("obj_cup")[0])
     assert mug[2] > z0 + 0.05  # lifted and carried
     handle = np.asarray(w.affordance_world("obj_cup", "grasp")[0])
@@ -69,12 +71,14 @@ def test_dual_arm_transfer_ends_with_both_grippers_at_the_goal(cup_world):
     w = cup_world
     bm = BehaviorManager(w)
     _grasp_mug(w, bm, ())
+    step(w, bm, "approach_base", ["obj_human"])
     res = step(w, bm, "transfer_object", ["right_hand", "obj_cup", "obj_human"], [("robot_group", "dual_arm")])
     assert len(res.details["joints"]) == 12  # one joint space for both arms
     mug = np.asarray(w.body_pose("obj_cup")[0])
     for hand in ("left_hand", "right_hand"):
         assert np.linalg.norm(np.asarray(w.tool_pose(hand)[0]) - mug) < 0.16, hand
-    assert w.held_by("right_hand") == "obj_cup"
+    assert w.held_by("right_hand") is None
+    assert "obj_cup" in (w.held_by("obj_human:left"), w.held_by("obj_human:right"))
 
 
 def test_delivery_to_the_extended_hand(cup_world):

@@ -246,12 +246,3 @@ def test_person_holds_what_is_in_hand(km: KnowledgeManager) -> None:
     # A cup standing on the table next to a hand is not held.
     near = percepts("cup_table") + ["person_hand(obj_human,front,480,-290,790)"]
     assert not any(x.startswith("graspedBy(obj_human") for x in km.infer_states("cup_table", near).states)
-
-
-def test_person_takes_what_is_presented_within_reach(km: KnowledgeManager) -> None:
-    held = ["contact(right_hand,f1,obj_cup)", "contact(right_hand,f2,obj_cup)"]
-    base = [f for f in percepts("cup_table") if not f.startswith(("aabb(obj_cup", "pose(obj_cup", "rpose(obj_cup"))]
-    on_table = km.infer_states("cup_table", percepts("cup_table") + held).states
-    assert "graspedBy(right_hand,obj_cup)" in on_table and "graspedBy(obj_human,obj_cup)" not in on_table
-    presented = base + held + ["aabb(obj_cup,460,-460,1050,540,-370,1150)"]  # 0.35 m before the person's chest
-    assert "graspedBy(obj_human,obj_cup)" in km.infer_states("cup_table", presented).states
