@@ -46,7 +46,12 @@ def transfer_metrics(world: Any, obj: str, person: str) -> dict[str, float]:
         )
     hands = _person_hands(world, person)
     if hands:
-        out["distance_to_hand_m"] = min(math.dist(pos, h) for h in hands)
+        # from the palm's surface to the object's bounds (0 = the object rests in the hand)
+        lo, hi = world.client.getAABB(world.body_id(obj), -1)
+        palm = max((p.radius for p in world.bodies[person].spec.parts if p.side and p.kind == "sphere"), default=0.0)
+        out["distance_to_hand_m"] = max(0.0, min(
+            math.dist(h, [min(max(c, a), b) for c, a, b in zip(h, lo, hi)]) for h in hands
+        ) - palm)
     out["distance_to_person_m"] = math.hypot(ppos[0] - pos[0], ppos[1] - pos[1])
     return out
 

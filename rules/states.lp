@@ -72,6 +72,10 @@ inWorkspace(O, H) :- robot_hand(H), rpose(O, X, Y, Z, _), thing(O), armReach(H, 
 inWorkspace(O, H) :- robot_hand(H), not rpose(O, _, _, _, _), pose(O, X, Y, Z, _, _, _), thing(O),
                      shoulder(H, SX, SY, SZ), armReach(H, R),
                      (X-SX)**2 + (Y-SY)**2 + (Z-SZ)**2 <= R**2.
+% A person holding a hand out within an arm's reach is in the workspace: the handover can happen
+% from where the robot stands (no drive to the person).
+inWorkspace(P, H) :- robot_hand(H), person(P), handExtended(P, S), person_hand(P, S, X, Y, Z),
+                     shoulder(H, SX, SY, SZ), armReach(H, R), (X-SX)**2 + (Y-SY)**2 + (Z-SZ)**2 <= R**2.
 reachable(O) :- inWorkspace(O, _).
 
 % Doors: the perceived angle, else the scene's initial one.

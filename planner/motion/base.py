@@ -85,8 +85,10 @@ def _footprints(msg: BehaviorMessage) -> tuple[list[tuple[float, float, float, f
     for o in (*msg.static_objects, *msg.dynamic_objects, *([msg.target_object] if msg.target_object else [])):
         if o.box[0][2] < BASE_HEIGHT:
             own = _split_door(o)
-            out.append(own[0])
             leaves.extend(own[1:])
+            # a person's held-out arm passes over the base: the base map keeps the low parts (the
+            # arm motions' own collision checks see the arm)
+            out.append(o.footprint if o.footprint is not None and o.hinge is None else own[0])
     return out, leaves
 
 
@@ -130,6 +132,9 @@ def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], ba
     if tgt is None:
         return []
     c = _centre(tgt) if msg.goal_name != "person_hand" else np.asarray(msg.goal_position.xyz)  # type: ignore[union-attr]
+    if tgt.footprint is not None and msg.goal_name != "person_hand":  # stand off the body, not its held-out arm
+        f = tgt.footprint
+        c = np.array([(f[0] + f[2]) / 2, (f[1] + f[3]) / 2, c[2]])
     cur = msg.current_position.xyz if msg.current_position else (0.0, 0.0, 0.0)
     home = yaw_of(np.asarray(cur[:2]) - c[:2])  # from the target towards where the robot is now
     door = closed_door_handle(tgt)
@@ -214,6 +219,7 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
     valid = ctx.validity(names, held=carried, ignore=_support_of(msg, obj))
     lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3)
     if lifted is None or not check_segments(valid, lifted):
+        print("DBG lift", lifted is None, carried, _support_of(msg, obj))
         return None
     vel = ctx.velocity(names)
     steps = [timed(ctx, names, lifted, vel, slow=0.25)]

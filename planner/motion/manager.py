@@ -19,6 +19,7 @@ from planner.motion.plan_util import MotionResult
 from sim.collision import make_validity_fn
 from sim.types import ARM_JOINTS, FINGER_JOINTS, TOOL_LINKS, WAIST_JOINTS, ExecResult
 
+FOOTPRINT_HEIGHT = 0.35  # m: a link starting above this passes over the robot's base (a person's held-out arm)
 IK_SPREAD = 2  # spread seed postures tried after the given seeds and the current pose
 
 Config = tuple[float, ...]
@@ -42,10 +43,15 @@ def world_view(world: Any) -> WorldView:
     for name, b in world.bodies.items():
         pos, orn = world.body_pose(name)
         lo, hi = [1e9] * 3, [-1e9] * 3
+        flo, fhi = [1e9] * 2, [-1e9] * 2  # the floor footprint: links that reach down to the base's height
         for link in range(-1, c.getNumJoints(b.id)):
             a0, a1 = c.getAABB(b.id, link)
             lo = [min(u, v) for u, v in zip(lo, a0)]
             hi = [max(u, v) for u, v in zip(hi, a1)]
+            if a0[2] < FOOTPRINT_HEIGHT:
+                flo = [min(u, v) for u, v in zip(flo, a0[:2])]
+                fhi = [max(u, v) for u, v in zip(fhi, a1[:2])]
+        footprint = (flo[0], flo[1], fhi[0], fhi[1]) if flo[0] < 1e9 else None
         affs = []
         for a in b.spec.affordances:
             p, q, size = world.affordance_world(name, a.name)
@@ -75,7 +81,8 @@ def world_view(world: Any) -> WorldView:
                 if c.getJointState(b.id, j)[0] > mid + 1e-6 and spec.joint.upper > spec.joint.initial:
                     extended[name] = spec.side
         objects[name] = ObjectMsg(name, Pose6D(tuple(pos), _rpy(orn)), (tuple(lo), tuple(hi)), tuple(affs),  # type: ignore[arg-type]
-                                  static=b.spec.mass == 0.0, hinge=hinge, door_angle=angle)  # type: ignore[arg-type]
+                                  static=b.spec.mass == 0.0, hinge=hinge, door_angle=angle,  # type: ignore[arg-type]
+                                  footprint=footprint)
     tools = {h: Pose6D(tuple(world.tool_pose(h)[0]), _rpy(world.tool_pose(h)[1])) for h in TOOL_LINKS}  # type: ignore[arg-type]
     holding = {h: world.held_by(h) for h in TOOL_LINKS if world.held_by(h)}
     base = world.robot.base_pose()

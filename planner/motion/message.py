@@ -49,6 +49,7 @@ class ObjectMsg:
     static: bool = False  # fixed furniture (table, fridge body), part of the 2D map
     hinge: tuple[Vec3, Vec3] | None = None  # a door's hinge: a point on its axis and the axis (world)
     door_angle: float | None = None  # rad, 0 = closed
+    footprint: tuple[float, float, float, float] | None = None  # xy box of the parts low enough to meet the base
 
     def affordance(self, kind: str) -> AffordanceMsg | None:
         """The first affordance of ``kind`` (or named ``kind``), if the object has one."""
@@ -217,6 +218,11 @@ def build_message(
         goal_name, goal = goal_name or destination.name, destination.pose  # carry it to that one
         goal_object = destination.name
     group = "base" if base_move else _group_for(hand, dual)
+    if base_move and target is not None and goal_name != "person_hand" and target.name in world_view.extended:
+        # driving to a person who holds a hand out: the handover happens at that hand (perceived)
+        side = world_view.extended[target.name]
+        if side in world_view.person_hands.get(target.name, {}):
+            goal_name, goal = "person_hand", Pose6D(tuple(world_view.person_hands[target.name][side]))  # type: ignore[arg-type]
     current = world_view.tools.get(hand or "") if group != "base" else Pose6D((world_view.base[0], world_view.base[1], 0.0), (0.0, 0.0, world_view.base[2]))
     acted = {o.name for o in (target, destination) if o is not None}
     static = tuple(o for n, o in sorted(objs.items()) if o.static and n not in acted)
