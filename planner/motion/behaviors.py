@@ -16,7 +16,8 @@ from typing import Callable
 from planner.motion.arm import approach_to_object, move_arm, open_close_hand, transfer_object
 from planner.motion.base import move_base
 from planner.motion.message import BehaviorMessage
-from planner.motion.objects import close_door, open_door, place_object, pour_object, relocate_obstacle
+from planner.motion.objects import close_door, open_door, place_object, relocate_obstacle
+from planner.motion.pour import pour_object
 from planner.motion.ompl_backend import PlanOptions
 from planner.motion.plan_util import Ctx, MotionResult
 
