@@ -71,3 +71,20 @@ def test_relocate_the_juice_then_take_the_milk_out(fridge):
     _step(w, bm, "approach_arm", ["right_hand", "obj_milk", "obj_fridge"])
     _step(w, bm, "close_hand", ["right_hand"])
     assert w.held_by("right_hand") == "obj_milk"
+
+
+def test_put_the_carried_milk_on_the_tray_keeping_its_handles_free(fridge):
+    w, bm = fridge
+    _open_fridge(w, bm, "right_hand")
+    _step(w, bm, "relocate_obstacle", ["right_hand", "obj_juice", "obj_milk", "obj_fridge"])
+    _step(w, bm, "approach_arm", ["right_hand", "obj_milk", "obj_fridge"])
+    _step(w, bm, "close_hand", ["right_hand"])
+    _step(w, bm, "move_base", ["obj_table"])
+    milk = w.body_pose("obj_milk")[0]
+    assert milk[2] > 0.87, "the milk was not lifted off the shelf before the base drove"
+    _step(w, bm, "putup_object", ["right_hand", "obj_milk", "obj_tray", "obj_table"])
+    assert w.held_by("right_hand") is None, "putup_object leaves the hand empty (the action library says so)"
+    w.step_seconds(0.5)
+    (mx, my, mz), (tx, ty, tz) = w.body_pose("obj_milk")[0], w.body_pose("obj_tray")[0]
+    assert abs(mx - tx) < 0.06 and abs(my - ty) < 0.06, "not in the middle of the tray, between its handles"
+    assert 0.0 < mz - tz < 0.03, "not standing on the tray's board"

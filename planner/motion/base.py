@@ -216,10 +216,10 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
     q0 = ctx.joint_positions(names)
     p0, orn = ctx.tool_pose(hand)
     up = (p0[0], p0[1], p0[2] + CARRY_LIFT)
-    valid = ctx.validity(names, held=carried, ignore=_support_of(msg, obj))
+    # the lift: what rides on the held object lifts with it; only the held one is checked (its support may touch it)
+    valid = ctx.validity(names, held=[held], ignore=_support_of(msg, obj) + carried[1:])
     lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3)
     if lifted is None or not check_segments(valid, lifted):
-        print("DBG lift", lifted is None, carried, _support_of(msg, obj))
         return None
     vel = ctx.velocity(names)
     steps = [timed(ctx, names, lifted, vel, slow=0.25)]

@@ -10,7 +10,7 @@ from typing import Sequence
 
 import numpy as np
 
-from planner.motion.geometry import matrix_from_quat, matrix_from_rpy, rot_axis, rot_z, wrap_angle, yaw_of
+from planner.motion.geometry import matrix_from_quat, matrix_from_rpy, quat_from_matrix, rot_axis, rot_z, wrap_angle, yaw_of
 from planner.motion.message import BehaviorMessage, ObjectMsg
 from planner.motion.ompl_backend import PlanOptions
 from planner.motion.plan_util import (GOAL_COLLISION, NO_IK, NOT_HELD, Ctx, MotionResult, Recorder, Step,
@@ -160,7 +160,12 @@ def _place_candidates(msg: BehaviorMessage, obj: ObjectMsg, baseline: bool) -> l
         near = np.array([min(max(here[0], c[0] - half_x), c[0] + half_x), min(max(here[1], c[1] - half_y), c[1] + half_y)])
         pts = [np.array([b[0] + dx, b[1] + dy, bottom + 0.015]) for b in (c[:2], near)
                for dx in (0.0, 0.04, -0.04) for dy in (0.0, 0.04, -0.04)]
-        return pts if baseline else sorted(pts, key=lambda p: float(np.linalg.norm(p[:2] - here[:2])) if aff and aff.size[0] > 0.4 else 0.0)
+        if baseline:
+            return pts
+        # a carried support (a tray) is taken by its handles afterwards: keep them free
+        handles = [np.asarray(a.pose.xyz[:2]) for a in dest.affordances if a.kind == "grasp"]
+        return sorted(pts, key=lambda p: (-round(min(float(np.linalg.norm(p[:2] - h)) for h in handles), 2) if handles else 0.0,
+                                          float(np.linalg.norm(p[:2] - here[:2])) if aff and aff.size[0] > 0.4 else 0.0))
     # aside: sideways from where it stands, away from what it blocked, on the same surface
     c = np.asarray(obj.pose.xyz)
     z = c[2] + 0.015  # the object's frame sits at its base
@@ -168,8 +173,12 @@ def _place_candidates(msg: BehaviorMessage, obj: ObjectMsg, baseline: bool) -> l
     return [np.array([c[0], c[1] + d, z]) for d in offs] + [np.array([c[0] + d, c[1], z]) for d in offs]
 
 
-def place_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
-    """Carry the held object above its place, then lower it straight down onto it (putup/putin)."""
+def place_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False, release: bool = True) -> MotionResult:
+    """Carry the held object above its place, lower it straight down onto it and let go (putup/putin).
+
+    The action library's putup/putin leave the hand empty, so the gripper opens at the end;
+    ``release=False`` keeps the grip (relocate_obstacle opens the hand itself).
+    """
     rec = Recorder("PlaceObject", opts)
     hand, held = msg.hand or "left_hand", msg.held_object
     obj = msg.target_object
@@ -184,25 +193,37 @@ def place_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
     rel = np.asarray(tp) - np.asarray(obj.pose.xyz)
     valid = ctx.validity(names, held=[held])
     touch = ctx.validity(names, held=[held], ignore=[msg.destination.name] if msg.destination else [])
-    m = matrix_from_quat(tq)
     reason = NO_IK
-    vel = ctx.velocity(names)
-    for c in _place_candidates(msg, obj, baseline):
-        rec.candidates += 1
-        above = c + np.array([0.0, 0.0, 0.06])
-        q_above = ctx.ik(hand, above + rel, tq, seeds=[q_up])
-        if q_above is None:
-            continue
-        down = cartesian_path(ctx, hand, names, q_above, (tuple(above + rel), tq), (tuple(c + rel), tq), n=3)
-        if down is None or not check_segments(touch, down):
-            reason = GOAL_COLLISION if down is not None else NO_IK
-            continue
-        res = plan_path(ctx, rec, names, valid, q_up, [q_above], len(rec.queries))
-        if not res.ok:
-            reason = res.reason
-            continue
-        return rec.done([timed(ctx, names, lifted, vel, slow=SLOW), timed(ctx, names, res.path, vel, slow=ARM_SPEED),
-                         timed(ctx, names, down, vel, slow=SLOW)], place=tuple(float(v) for v in c))
+    lift_step = timed(ctx, names, lifted, ctx.velocity(names), slow=SLOW)
+    cands = _place_candidates(msg, obj, baseline)
+    for waist in (False, True):  # the waist adds the reach a far spot on the support may need
+        jn = arm_joints(hand, waist)
+        start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
+        valid = ctx.validity(jn, held=[held])
+        touch = ctx.validity(jn, held=[held], ignore=[msg.destination.name] if msg.destination else [])
+        vel = ctx.velocity(jn)
+        # the object may turn about its vertical axis on the way (a carton's yaw does not matter)
+        for c, turn in [(c, t) for t in (0.0, 0.35, -0.35, 0.7, -0.7) for c in cands[:6]] + [(c, 0.0) for c in cands[6:]]:
+            rec.candidates += 1
+            r = rot_z(turn)
+            q_turn = quat_from_matrix(r @ matrix_from_quat(tq))
+            off = r @ rel
+            above = c + np.array([0.0, 0.0, 0.06])
+            q_above = ctx.ik(hand, above + off, q_turn, seeds=[start], use_waist=waist)
+            if q_above is None:
+                continue
+            down = cartesian_path(ctx, hand, jn, q_above, (tuple(above + off), q_turn), (tuple(c + off), q_turn), n=3, use_waist=waist)
+            if down is None or not check_segments(touch, down):
+                reason = GOAL_COLLISION if down is not None else NO_IK
+                continue
+            res = plan_path(ctx, rec, jn, valid, start, [q_above], len(rec.queries))
+            if not res.ok:
+                reason = res.reason
+                continue
+            steps = [lift_step, timed(ctx, jn, res.path, vel, slow=ARM_SPEED), timed(ctx, jn, down, vel, slow=SLOW)]
+            if release:
+                steps.append(Step("open_hand", hand=hand))
+            return rec.done(steps, place=tuple(float(v) for v in c), joints=jn)
     return rec.fail(reason)
 
 
@@ -221,7 +242,7 @@ def relocate_obstacle(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baselin
     names = grasp.details["joints"]
     q_grasp = grasp.steps[-1].trajectory.positions[-1]  # type: ignore[union-attr]
     with ctx.assume(names, q_grasp, {obj.name: hand}):
-        put = place_object(replace(msg, held_object=obj.name, destination=None), ctx, opts, baseline)
+        put = place_object(replace(msg, held_object=obj.name, destination=None), ctx, opts, baseline, release=False)
     rec.queries += list(put.queries)
     rec.checks += put.checks
     if not put.ok:
