@@ -139,8 +139,11 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
             free = valid(start)
         if not free:  # the open hand still round what it just let go: back out of it first (up, or along its axis)
             pose = ctx.tool_pose(hand)
-            up = ((pose[0][0], pose[0][1], pose[0][2] + 0.08), pose[1])
-            back = cartesian_path(ctx, hand, names, start, pose, up, n=4, use_waist=waist) or retreat(ctx, rec, hand, names, start)
+            back = None
+            for rise in (0.15, 0.08):  # clear of its top if it is a carton just put down
+                up = ((pose[0][0], pose[0][1], pose[0][2] + rise), pose[1])
+                back = back or cartesian_path(ctx, hand, names, start, pose, up, n=5, use_waist=waist)
+            back = back or retreat(ctx, rec, hand, names, start)
             if back is None:
                 continue
             with ctx.assume(names, back[-1], {}):

@@ -24,6 +24,7 @@ DOOR_CLOSED = math.radians(10.0)
 ARMS_CENTRE, ARMS_HALF = (0.33, -0.015), (0.12, 0.265)  # the arms at home, in the base frame (m)
 CARRY_LIFT = 0.05  # a held object leaves its support by this much before the base drives
 HAND_HEIGHT = 0.8  # the arms at home pass over furniture lower than this (a table)
+ONE_ARM = (0.33, 0.21), (0.12, 0.09)  # the left arm at home (mirror for the right), base frame (m)
 STOWED = 0.15  # rad: an arm this near its home posture is left as it is
 OPEN_GAP = 0.12  # ... and an open cabinet: the hands at home stay out of it, the arm reaches in
 
@@ -154,6 +155,10 @@ def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], ba
     offsets = [math.radians(d) for d in range(-150, 181, 30)]
     # beside an open door the arms may need the base shifted along the opening, away from the leaf
     shifts = (0.0, 0.04, -0.04, 0.08, -0.08) if front is not None and door is None else (0.0,)
+    if on_it is not None and door is None and front is None:
+        # by a table, one arm (at home) must stay clear of what stands there; the tie goes to the
+        # tray standing before the right arm (the action library prefers the right hand)
+        shifts = (0.0, -0.06, 0.06, -0.12, 0.12, -0.18, 0.18)
     for off in offsets:
         a = home + off
         u = np.array([math.cos(a), math.sin(a)])
@@ -162,7 +167,7 @@ def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], ba
                 d = standoff + 0.02 * k
                 q = (float(c[0] + u[0] * d - u[1] * shift), float(c[1] + u[1] * d + u[0] * shift), wrap_angle(a + math.pi))
                 if valid(q):
-                    found.append((d + 0.15 * abs(off) + abs(shift), q))
+                    found.append((d + 0.15 * abs(off) + 0.5 * abs(shift) + (1e-3 if shift > 0 else 0.0), q))
                     break
     if baseline:
         return [q for _, q in found]
@@ -267,6 +272,28 @@ def _standing_on(msg: BehaviorMessage, support: ObjectMsg) -> np.ndarray | None:
     return np.mean(pts, axis=0) if pts else None
 
 
+def _things_on(msg: BehaviorMessage, support: ObjectMsg) -> list[tuple[float, float, float, float]]:
+    """xy boxes of the movable things standing on ``support``."""
+    aff = support.affordance("support")
+    if aff is None:
+        return []
+    top = aff.pose.xyz[2] + aff.size[2] / 2
+    return [(o.box[0][0], o.box[0][1], o.box[1][0], o.box[1][1]) for o in msg.dynamic_objects
+            if abs(o.box[0][2] - top) < 0.03 and all(support.box[0][i] < _centre(o)[i] < support.box[1][i] for i in (0, 1))]
+
+
+def _one_arm_clear(valid: Callable[[Sequence[float]], bool], boxes: Sequence[tuple[float, float, float, float]]) -> Callable[[Sequence[float]], bool]:
+    """``valid`` and one arm (at home) above none of ``boxes``: a carried thing lifts clear of the other arm."""
+    (ox, oy), (hx, hy) = ONE_ARM
+
+    def clear(q: Sequence[float], side: float) -> bool:
+        c, s = math.cos(q[2]), math.sin(q[2])
+        cx, cy = q[0] + ox * c - side * oy * s, q[1] + ox * s + side * oy * c
+        return not any(_hits(cx, cy, q[2], hx, hy, b) for b in boxes)
+
+    return lambda q: valid(q) and (clear(q, 1.0) or clear(q, -1.0))
+
+
 def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | None:
     """Empty arms left out (on a door handle just let go) back off and go home before the base drives."""
     from planner.motion.arm import arm_joints, retreat
@@ -322,6 +349,9 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         b0 = own[0]
         grown = [b for b in boxes if b != b0] + [(b0[0] - g, b0[1] - g, b0[2] + g, b0[3] + g)]
         goal_valid = base_validity(grown, tall=leaves)
+    on = _things_on(msg, tgt) if tgt is not None else []
+    if on:
+        goal_valid = _one_arm_clear(goal_valid, on)
     goals = base_goal(msg, goal_valid, baseline)
     if not goals:
         return rec.fail(GOAL_COLLISION if msg.target_object else "no goal position")
