@@ -8,7 +8,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from planner.motion.geometry import wrap_angle, yaw_of
+from planner.motion.geometry import matrix_from_quat, wrap_angle, yaw_of
 from planner.motion.message import BehaviorMessage, ObjectMsg
 from planner.motion.ompl_backend import PlanOptions
 from planner.motion.plan_util import (GOAL_COLLISION, NO_PATH, Ctx, MotionResult, Recorder, Step, cartesian_path,
@@ -296,7 +296,7 @@ def _one_arm_clear(valid: Callable[[Sequence[float]], bool], boxes: Sequence[tup
 
 def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | None:
     """Empty arms left out (on a door handle just let go) back off and go home before the base drives."""
-    from planner.motion.arm import arm_joints, retreat
+    from planner.motion.arm import arm_joints
     from sim.types import ARM_JOINTS
 
     world = getattr(ctx, "world", None)
@@ -315,9 +315,23 @@ def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | No
         q, home = ctx.joint_positions(names), ctx.home(names)
         if max(abs(a - b) for a, b in zip(q, home)) < STOWED:
             continue
-        back = retreat(ctx, rec, hand, names, q) or [q]
-        res = plan_path(ctx, rec, names, ctx.validity(names), back[-1], [home], len(rec.queries))
-        if not res.ok:
+        valid = ctx.validity(names)
+        res = None
+        pose = ctx.tool_pose(hand)
+        axis = matrix_from_quat(pose[1])[:, 2]
+        # out of the handle it let go: back along the approach axis (or level, or up), then home
+        moves = [axis * -0.10, axis * -0.15, np.array([-axis[0], -axis[1], 0.0]) * 0.1, np.array([0.0, 0.0, 0.06]), axis * -0.05, None]
+        for dv in moves:
+            back = [q] if dv is None else cartesian_path(ctx, hand, names, q, pose, (tuple(np.asarray(pose[0]) + dv), pose[1]), n=4)
+            if back is None:
+                continue
+            with valid.preserved():
+                if not valid(back[-1]):
+                    continue
+            res = plan_path(ctx, rec, names, valid, back[-1], [home], len(rec.queries))
+            if res.ok:
+                break
+        if res is None or not res.ok:
             return None
         vel = ctx.velocity(names)
         steps += [timed(ctx, names, back, vel, slow=0.5), timed(ctx, names, res.path, vel, slow=0.6)]
