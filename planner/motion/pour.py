@@ -28,7 +28,7 @@ from sim.types import WAIST_JOINTS
 POUR_TILT = math.radians(120.0)
 PRE_TILT = math.radians(20.0)  # the pre-pour lean, inside the carrying limit below
 CARRY_TILT = math.radians(30.0)  # a container with a drink in it stays this upright on its way
-POUR_BACK = 0.02  # the lip stays this far short of the opening's centre: the stream runs forward
+POUR_BACK = 0.035  # the lip stays this far short of the opening's centre (over its near half): the stream runs forward
 RIM_MARGIN = 0.015  # the container's body keeps this far off the target's rim
 POUR_TILT_S = 4.0  # tilt slowly and evenly: the drink runs out gradually and lands in the target
 POUR_WAIT_S = 2.0  # let the drink run out before tilting back
@@ -108,7 +108,10 @@ def steady(names: Sequence[str], path: Sequence[Sequence[float]], seconds: float
 
 def _lip_over(ctx: Ctx, hand: str, held: str, names: Sequence[str], q: Sequence[float], lip_o: np.ndarray,
               top: np.ndarray, half: float) -> bool:
-    """Whether, at ``q``, the lip (in the object frame ``lip_o``) is over the opening and above it."""
+    """Whether, at ``q``, the lip (in the object frame ``lip_o``) is over the opening and above it.
+
+    IK answers are good to 1 cm; that is enough to put the lip over the rim instead of the opening.
+    """
     p, o = ctx.object_pose_at(held, hand, names, q)
     lip = np.asarray(p) + matrix_from_quat(o) @ lip_o
     return bool(np.linalg.norm(lip[:2] - top[:2]) <= half and lip[2] > top[2])
@@ -161,7 +164,7 @@ def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: boo
                 if q0 is None:
                     continue
                 tilt = _pose_chain(ctx, hand, jn, q0, tools[1:], use_waist=waist)
-                if tilt is None or not _lip_over(ctx, hand, held, jn, tilt[-1], lip_o, top, half - 0.005):
+                if tilt is None or not _lip_over(ctx, hand, held, jn, tilt[-1], lip_o, top, POUR_BACK + 0.01):
                     continue
                 if not check_segments(ctx.validity(jn, held=[held]), tilt, step=0.02):
                     reason = GOAL_COLLISION
