@@ -142,9 +142,15 @@ def test_same_command_other_situation(km: KnowledgeManager) -> None:
 
 def test_choice_suitable_first_then_nearest(km: KnowledgeManager) -> None:
     p = percepts("drinks_table")
-    assert km.infer("Give me a cup", "drinks_table", p).goal == ("graspedBy(obj_human,obj_mug)",)  # the nearer cup
-    full_mug = p + ["particles(obj_coffee,obj_mug,50)"]  # the mug holds coffee: the empty glass suits better
-    assert km.infer("Give me a cup", "drinks_table", full_mug).goal == ("graspedBy(obj_human,obj_glass)",)
+
+    def dist(cup: str) -> float:
+        x, y = (int(v) for v in next(f for f in p if f.startswith(f"rpose({cup},"))[:-1].split(",")[1:3])
+        return (x * x + y * y) ** 0.5
+
+    near, far = sorted(("obj_mug", "obj_glass"), key=dist)
+    assert km.infer("Give me a cup", "drinks_table", p).goal == (f"graspedBy(obj_human,{near})",)  # the nearer cup
+    full = p + [f"particles(obj_coffee,{near},50)"]  # the nearer cup holds coffee: the empty one suits better
+    assert km.infer("Give me a cup", "drinks_table", full).goal == (f"graspedBy(obj_human,{far})",)
 
 
 def test_context_typo_is_warned(km: KnowledgeManager) -> None:
