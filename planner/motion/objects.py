@@ -1,147 +1,24 @@
-"""Behaviors that act on objects and furniture: PourObject, PlaceObject (putup/putin), RelocateObstacle,
-OpenDoor and CloseDoor.
+"""Behaviors that act on objects and furniture: PlaceObject (putup/putin), RelocateObstacle,
+OpenDoor and CloseDoor (PourObject lives in ``planner.motion.pour``).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import Sequence
 
 import numpy as np
 
-from planner.motion.geometry import matrix_from_quat, matrix_from_rpy, quat_from_matrix, rot_axis, rot_z, wrap_angle, yaw_of
+from planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_axis, rot_z
 from planner.motion.message import BehaviorMessage, ObjectMsg
 from planner.motion.ompl_backend import PlanOptions
 from planner.motion.plan_util import (GOAL_COLLISION, NO_IK, NOT_HELD, Ctx, MotionResult, Recorder, Step,
                                       cartesian_path, check_segments, plan_path, timed)
 from sim.types import WAIST_JOINTS
-from planner.motion.arm import (ARM_SPEED, LIFT_M, SLOW, _centre, _ordered, _pose_chain, _pose_of, approach_to_object,
+from planner.motion.arm import (ARM_SPEED, SLOW, _centre, _ordered, _pose_chain, _pose_of, approach_to_object,
                                 arm_joints, lift, retreat)
 
-POUR_TILT = math.radians(120.0)
-POUR_BACK = 0.02  # the spout stays this far short of the opening's centre: the stream runs forward
-CARRY_TILT = math.radians(30.0)  # a container with a drink in it stays this upright on its way
-POUR_TILT_S = 3.0  # tilt slowly and evenly: the drink runs out gradually and lands in the target
-POUR_WAIT_S = 2.0  # let the drink run out before tilting back
 
-
-def _pour_frames(src: ObjectMsg, lip_w: np.ndarray, top: np.ndarray, turn: float, lip: float, tool: tuple, n: int = 14):
-    """Tool poses tilting ``src`` so its lip ends just above ``top`` (the target's opening).
-
-    The object turns by ``turn`` about the vertical, then tips about the horizontal axis that
-    lowers its lip side, the lip kept over the target's opening.
-    """
-    op = np.asarray(src.pose.xyz)
-    r_obj = matrix_from_rpy(src.pose.rpy)
-    lip_o = r_obj.T @ (lip_w - op)  # the lip in the object frame
-    d = lip_w - op
-    d[2] = 0.0
-    if np.linalg.norm(d) < 1e-3:  # no spout: pour over its rim towards the target
-        d = top - op
-        d[2] = 0.0
-    d /= np.linalg.norm(d)
-    rz = rot_z(turn)
-    d_t = rz @ d
-    axis = np.cross([0.0, 0.0, 1.0], d_t)
-    m_tool = matrix_from_quat(tool[1])
-    rel_p = r_obj.T @ (np.asarray(tool[0]) - op)
-    rel_r = r_obj.T @ m_tool
-    pour_point = top + np.array([0.0, 0.0, lip])
-    height = src.box[1][2] - src.box[0][2]
-    out = []
-    for k in range(n + 1):
-        th = POUR_TILT * k / n
-        r_k = rot_axis(axis, th) @ rz @ r_obj
-        # the lip goes over the target first, high enough that the body (hanging below the lip
-        # while nearly upright) clears the rim; it sinks to the pour height as the drink starts to run
-        clear = max(0.0, height * math.cos(th)) + 0.01
-        lip_k = pour_point + np.array([0.0, 0.0, clear]) - d_t * (POUR_BACK + (0.06 if k == 0 else 0.0))
-        o_k = lip_k - r_k @ lip_o
-        out.append(_pose_of(r_k @ rel_r, o_k + r_k @ rel_p))
-    return out
-
-
-def steady(names: Sequence[str], path: Sequence[Sequence[float]], seconds: float):
-    """A trajectory through ``path`` at an even pace over ``seconds``: a pour must not stop and start."""
-    from sim.types import JointTrajectory
-
-    lengths = [max(abs(a - b) for a, b in zip(p, q)) for p, q in zip(path, path[1:])]
-    total = sum(lengths) or 1.0
-    times = [0.0]
-    for dl in lengths:
-        times.append(times[-1] + seconds * dl / total)
-    return JointTrajectory(tuple(names), tuple(times), tuple(tuple(q) for q in path))
-
-
-def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
-    """Bring the held drink's lip over the target's contain box and tilt it there, then tilt back."""
-    rec = Recorder("PourObject", opts)
-    hand, held = msg.hand or "left_hand", msg.held_object
-    dest = msg.destination
-    src = msg.target_object
-    if not held or src is None or src.name != held:
-        return rec.fail(NOT_HELD)
-    if dest is None:
-        return rec.fail("no container to pour into")
-    box = dest.affordance("contain")
-    if box is None:
-        return rec.fail(f"{dest.name} has no contain affordance")
-    spout = src.affordance("pour")
-    if spout is not None:  # the spout's rim: its box's outer edge along the object's front (x) axis
-        r_src = matrix_from_rpy(src.pose.rpy)
-        lip_w = np.asarray(spout.pose.xyz) + r_src[:, 0] * (spout.size[0] / 2)
-    else:
-        c = src.affordance("contain")
-        lip_w = np.asarray(c.pose.xyz) + np.array([0, 0, c.size[2] / 2]) if c else np.array([*src.pose.xyz[:2], src.box[1][2]])
-    top = np.asarray(box.pose.xyz) + np.array([0.0, 0.0, box.size[2] / 2])
-    names = arm_joints(hand)
-    lifted = lift(ctx, rec, msg, hand, names, held)
-    if lifted is None:
-        return rec.fail("cannot lift the object off its support")
-    q_up = lifted[-1]
-    with ctx.assume(names, q_up, {}):
-        tool = ctx.tool_pose(hand)
-    src_up = replace(src, pose=replace(src.pose, xyz=(src.pose.xyz[0], src.pose.xyz[1], src.pose.xyz[2] + LIFT_M)))
-    lip_up = lip_w + np.array([0.0, 0.0, LIFT_M])
-    d = lip_w[:2] - np.asarray(src.pose.xyz[:2])
-    prefer = wrap_angle(yaw_of(top[:2] - np.asarray(tool[0][:2])) - (yaw_of(d) if np.linalg.norm(d) > 1e-3 else 0.0))
-    turns = [prefer + math.radians(t) for t in (0, 30, -30, 60, -60, 90, -90)]
-    if baseline:
-        turns.sort()
-    reason = NO_IK
-    lift_step = timed(ctx, names, lifted, ctx.velocity(names), slow=SLOW)
-    tilt_now = math.acos(max(-1.0, min(1.0, math.cos(src.pose.rpy[0]) * math.cos(src.pose.rpy[1]))))
-    for waist in (False, True):  # the waist adds the reach a pour over the target may need
-        jn = arm_joints(hand, waist)
-        start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
-        valid = ctx.validity(jn, held=[held])
-        vel = ctx.velocity(jn)
-        for turn in turns:
-            for lip in (0.03, 0.06, 0.09):
-                rec.candidates += 1
-                tools = _pour_frames(src_up, lip_up, top, turn, lip, tool)
-                q0 = ctx.ik(hand, tools[0][0], tools[0][1], seeds=[start], use_waist=waist)
-                if q0 is None:
-                    continue
-                tilt = _pose_chain(ctx, hand, jn, q0, tools[1:], use_waist=waist)
-                if tilt is None:
-                    continue
-                if not check_segments(valid, tilt, step=0.02):
-                    reason = GOAL_COLLISION
-                    continue
-                res = plan_path(ctx, rec, jn, ctx.validity(jn, held=[held], max_tilt=tilt_now + CARRY_TILT), start, [q0], len(rec.queries))
-                if not res.ok:
-                    reason = res.reason
-                    continue
-                steps = [lift_step, timed(ctx, jn, res.path, vel, slow=ARM_SPEED),
-                         Step("move", steady(jn, tilt, POUR_TILT_S)), Step("wait", seconds=POUR_WAIT_S),
-                         timed(ctx, jn, list(reversed(tilt)), vel, slow=SLOW)]
-                return rec.done(steps, pour_point=tuple(float(v) for v in top), into=dest.name, turn=float(turn), lip=lip, joints=jn)
-    return rec.fail(reason)
-
-
-# --- PlaceObject: putup_object, putin_object, relocate's put-down ------------------------------------------
 def _place_candidates(msg: BehaviorMessage, obj: ObjectMsg, baseline: bool) -> list[np.ndarray]:
     """Where the held object's centre may go: on the destination's support/contain box, or set aside."""
     half_h = 0.5 * (obj.box[1][2] - obj.box[0][2])
