@@ -112,7 +112,7 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     p = sub.add_parser("run", parents=[common], help="carry out a request in the simulator (the main job)")
     p.add_argument("cmd", metavar="CMD", help='the request, e.g. "Give me a cup"')
     p.add_argument("--scene", default="cup_table", help="scene of kb/scenes (default: cup_table)")
-    p.add_argument("--context", action="append", metavar="ATOM", help="a situation fact (repeatable)")
+    p.add_argument("--context", action="extend", nargs="+", metavar="ATOM", help="situation facts (ASP atoms)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--randomize", type=float, default=0.0, help="seeded pose randomization scale (0 = scene poses)")
     p.add_argument("--max-retries", type=int, default=3)
