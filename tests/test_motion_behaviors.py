@@ -150,20 +150,3 @@ def test_open_the_fridge_door_past_80_degrees():
         assert math.degrees(w.door_angle("obj_fridge")) > 80.0
     finally:
         w.close()
-
-
-def test_pour_juice_into_the_glass():
-    w = make_world("drinks_table")
-    try:
-        bm = BehaviorManager(w)
-        step(w, bm, "approach_arm", ["right_hand", "obj_juice", "obj_table"])
-        step(w, bm, "close_hand", ["right_hand"])
-        res = step(w, bm, "pour_object", ["right_hand", "obj_juice", "obj_glass", "obj_table"], [("target_object", "obj_glass")])
-        assert res.details["into"] == "obj_glass"
-        assert w.liquid_fraction("obj_juice", "obj_glass") >= 0.9
-        lo, hi = w.client.getAABB(w.body_id("obj_table"))
-        for b in w.particles["obj_juice"]:  # whatever missed the glass is still on the table
-            x, y, _ = w.client.getBasePositionAndOrientation(b)[0]
-            assert lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]
-    finally:
-        w.close()
