@@ -35,6 +35,7 @@ PAPER = {
 }
 MODULES = ("knowledge_reasoning", "task_planning", "motion_planning", "robot_movement", "total")
 TARGETS = {"knowledge_reasoning": 0.010, "task_planning": 0.020, "motion_planning": 1.0}
+TOGETHER_TARGET_S = 60.0  # issue 6: the eight cases together, headless, on this machine
 
 
 def parse_cases(text: str) -> list[int]:
@@ -175,6 +176,9 @@ def bench_cases(args: argparse.Namespace) -> int:
     print(md)
     for line in target_lines(rows):
         print(line)
+    together = sum(r["total_s"] for r in rows if r["total_s"] is not None)
+    print(f"the {len(rows)} case(s) one after the other (sum of the median totals): {together:.1f} s"
+          f"{f' (target for the eight: {TOGETHER_TARGET_S:g} s)' if len(rows) == 8 else ''}")
     print(f"wall time {wall:.1f} s for {len(jobs)} trials with {args.jobs} job(s)")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -186,7 +190,7 @@ def bench_cases(args: argparse.Namespace) -> int:
             w.writerow([r["case"], r["trials"], r["success_rate"]] + [r[f"{m}_s"] for m in MODULES] + list(PAPER[r["case"]]))
     save_chart(rows, out / "table2.png")
     data = {"kind": "cases", "machine": machine(), "trials": args.trials, "jobs": args.jobs, "randomize": args.randomize,
-            "wall_s": wall, "per_case": rows, "targets": target_lines(rows),
+            "wall_s": wall, "per_case": rows, "cases_together_s": together, "targets": target_lines(rows),
             "paper": {str(c): dict(zip(("success_rate",) + tuple(f"{m}_s" for m in MODULES), PAPER[c])) for c in cases}}
     (out / "table2.json").write_text(json.dumps(data, indent=2))
     if args.json:
