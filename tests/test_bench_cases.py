@@ -1,0 +1,64 @@
+"""The Table 2 bench's pure parts: case lists, per-case summaries, the table and the target lines."""
+
+from __future__ import annotations
+
+import pytest
+
+from planner.bench_cases import PAPER, _summary, parse_cases, table_markdown, target_lines
+from reasoner.errors import StampError
+
+
+def _trial(seed: int, success: bool, reasoning: float, motion: float, movement: float = 5.0) -> dict:
+    timings = {"knowledge_reasoning": reasoning, "task_planning": 0.004, "motion_planning": motion,
+               "robot_movement": movement, "total": reasoning + motion + 1.0}
+    return {"case": 1, "seed": seed, "success": success, "failure": None if success else "no IK solution",
+            "timings": timings}
+
+
+def test_parse_cases_ranges_and_lists() -> None:
+    assert parse_cases("1-8") == list(range(1, 9))
+    assert parse_cases("1,3,5") == [1, 3, 5]
+    assert parse_cases("2-3,7") == [2, 3, 7]
+
+
+@pytest.mark.parametrize("text", ["x", "1-", "0", "9", "1-9"])
+def test_parse_cases_rejects_bad_lists(text: str) -> None:
+    with pytest.raises(StampError):
+        parse_cases(text)
+
+
+def test_summary_takes_medians_and_keeps_failures() -> None:
+    trials = [_trial(0, True, 0.004, 0.3), _trial(1, True, 0.006, 0.5), _trial(2, False, 0.020, 2.0)]
+    row = _summary(1, trials)
+    assert row["trials"] == 3
+    assert row["success_rate"] == pytest.approx(2 / 3)
+    assert row["knowledge_reasoning_s"] == pytest.approx(0.006)
+    assert row["motion_planning_s"] == pytest.approx(0.5)
+    assert row["motion_planning_mean_s"] == pytest.approx(0.9333, abs=1e-3)
+    assert row["failures"] == ["no IK solution"]
+
+
+def test_summary_of_errored_trials_has_no_times() -> None:
+    row = _summary(2, [{"case": 2, "seed": 0, "success": False, "failure": "unknown word", "timings": {}}])
+    assert row["success_rate"] == 0.0
+    assert row["motion_planning_s"] is None
+    assert "MISSES" in target_lines([row])[0]
+
+
+def test_targets_met_and_missed() -> None:
+    good = _summary(1, [_trial(0, True, 0.005, 0.4), _trial(1, True, 0.007, 0.6)])
+    bad = _summary(1, [_trial(0, True, 0.005, 1.5), _trial(1, False, 0.030, 1.7, movement=PAPER[1][4] + 1)])
+    ok_line, miss_line = target_lines([good, bad])
+    assert ok_line == "case 1: all targets met"
+    assert "success 50% < 100%" in miss_line
+    assert "motion_planning 1.60 s > 1 s" in miss_line
+    assert "knowledge_reasoning" in miss_line
+
+
+def test_table_puts_the_paper_beside_ours() -> None:
+    row = _summary(3, [_trial(0, True, 0.005, 0.4)])
+    md = table_markdown([row])
+    line = next(ln for ln in md.splitlines() if ln.startswith("| 3 |"))
+    assert "100% (86%)" in line  # ours (paper)
+    assert "(9.06 s)" in line  # the paper's motion planning for case 3
+    assert "0.40 s" in line
