@@ -128,7 +128,8 @@ class PlannerPort:
     def plan(self, beliefs: Beliefs) -> TaskPlanResult:
         inf = beliefs.raw
         t0 = time.perf_counter()
-        res = self.planner.plan(list(inf.states), list(inf.goal), [*inf.facts, *inf.suitable, *inf.context])
+        # beliefs.feedback: what failed earlier in this command (failed/4), for the rules to avoid
+        res = self.planner.plan(list(inf.states), list(inf.goal), [*inf.facts, *inf.suitable, *inf.context, *beliefs.feedback])
         dt = time.perf_counter() - t0
         if not res.solved or res.plan is None:
             return TaskPlanResult(False, (), dt, res.reason, res)
@@ -214,6 +215,7 @@ def _outcome(command: str, options: RunOptions, rec: Any) -> dict[str, Any]:
         "transitions": [t.as_dict() for t in rec.transitions],
         "retries": rec.retries,
         "replans": rec.replans,
+        "feedback": list(rec.feedback),
         "success": rec.success,
         "status": rec.status,
         "failure": rec.failure,

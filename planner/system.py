@@ -11,13 +11,19 @@ Every transition is recorded with its wall time; CheckPrecondition and CheckEffe
 action's symbolic preconditions and effects with states freshly inferred from perception, never
 with the planner's belief. Failures go to TaskRetry and back to GetStates (re-infer, re-plan),
 at most ``max_retries`` times, then to Standby with the reason.
+
+What failed is fed back to the task planner as knowledge (``failed/4`` and ``failure_reason/2``,
+rules/README.md): every primitive that failed in this command, with the stage of the machine it
+failed in and the planned compound action it belongs to. The facts live for the command (a new
+command starts with none); the rules decide what a failure means for the next plan (drive to the
+place first, another hand, ...), never this module.
 """
 
 from __future__ import annotations
 
 import enum
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Mapping, Protocol, Sequence
 
 from reasoner.errors import StampError
@@ -70,6 +76,7 @@ class Beliefs:
     constraints: tuple[str, ...]
     seconds: float
     raw: Any = None  # the knowledge manager's own result, passed back to it untouched
+    feedback: tuple[str, ...] = ()  # failure facts of this command so far (set by the system manager)
 
 
 @dataclass(frozen=True)
@@ -166,6 +173,41 @@ class RunRecord:
     metrics: dict[str, float] = field(default_factory=dict)
     replans: list[dict[str, Any]] = field(default_factory=list)
     attempts: list[dict[str, Any]] = field(default_factory=list)  # every plan made: compound + primitive atoms
+    feedback: list[str] = field(default_factory=list)  # failed/4 and failure_reason/2 atoms, in order
+
+
+# The stages a primitive can fail in (the second argument of failed/4).
+STAGE_OF: Mapping[TaskState, str] = {
+    TaskState.GET_METRIC_VALUES: "values",
+    TaskState.CHECK_PRECONDITION: "precondition",
+    TaskState.GET_MOTION: "motion",
+    TaskState.EXECUTE_ACTION: "execution",
+    TaskState.CHECK_EFFECT: "effect",
+}
+
+
+def _quote(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", " ") + '"'
+
+
+def failure_facts(attempt: int, stage: str, action: "PrimitiveAction", reason: str, states: Sequence[str] = ()) -> list[str]:
+    """The atoms that tell the task planner that ``action`` failed in ``stage`` during plan ``attempt``.
+
+    :param attempt: 1 for the command's first plan, 2 for the plan after the first retry, ...
+    :param stage: one of STAGE_OF's values.
+    :param action: the primitive that failed (its ``compound`` is the planned action it came from).
+    :param reason: the module's own words ("goal in collision", "no IK solution", ...).
+    :param states: the states inferred from perception when it failed (``failed_when/2``), so the
+        rules can tell whether the world is still the one the failure happened in.
+    """
+    compound = action.compound or "none"
+    return [f"failed({attempt},{stage},{action.atom},{compound})", f"failure_reason({attempt},{_quote(reason)})",
+            *(f"failed_when({attempt},{a})" for a in states)]
+
+
+def done_fact(attempt: int, order: int, action: "PrimitiveAction") -> str:
+    """``done(N, K, A)``: primitive ``A`` was the ``K``-th one carried out (effects checked) in plan ``N``."""
+    return f"done({attempt},{order},{action.atom})"
 
 
 def _missing(states: set[str], atoms: Sequence[str]) -> list[str]:
@@ -256,8 +298,14 @@ class SystemManager:
             return False
         return True
 
-    def _again(self, rec: RunRecord, t0: float, reason: str) -> bool | None:
-        """TaskRetry from inside the action loop: False = re-plan, None = retries spent."""
+    def _again(self, rec: RunRecord, t0: float, reason: str, action: PrimitiveAction | None = None,
+               why: str = "", states: Sequence[str] = ()) -> bool | None:
+        """TaskRetry from inside the action loop: False = re-plan, None = retries spent.
+
+        With ``action``, the failure is remembered (failed/4, ...) for the next planning calls.
+        """
+        if action is not None:
+            rec.feedback.extend(failure_facts(len(rec.attempts), STAGE_OF[self._state], action, why or reason, states))
         return False if self._retry(rec, t0, reason) else None
 
     def _loop(self, rec: RunRecord, t0: float) -> None:
@@ -273,6 +321,7 @@ class SystemManager:
                 return
             rec.goal, rec.states, rec.constraints = beliefs.goal, beliefs.states, beliefs.constraints
             self._go(rec, TaskState.TASK_PLAN, t0, f"goal {', '.join(beliefs.goal)}")
+            beliefs = replace(beliefs, feedback=tuple(rec.feedback))
             plan = self.planner.plan(beliefs)
             rec.timings["task_planning"] += plan.seconds
             if not plan.ok:
@@ -305,7 +354,7 @@ class SystemManager:
             try:
                 values = self.robot.metric_values(action, percepts)
             except StampError as exc:
-                return self._again(rec, t0, f"{action.atom}: {exc}")
+                return self._again(rec, t0, f"{action.atom}: {exc}", action, str(exc))
             changes = ", ".join(f"{k}={v}" for k, v in action.constraints)
             self._go(rec, TaskState.UPDATE_VALUES, t0, changes or "no constraints")
             self._go(rec, TaskState.CHECK_PRECONDITION, t0)
@@ -314,25 +363,30 @@ class SystemManager:
             now = set(beliefs.states)
             unmet = _missing(now, self._observable(action.pre)) + _present(now, self._observable(action.pre_not))
             if unmet:
-                return self._again(rec, t0, f"precondition of {action.atom} does not hold: {', '.join(unmet)}")
+                return self._again(rec, t0, f"precondition of {action.atom} does not hold: {', '.join(unmet)}",
+                                   action, "does not hold: " + " ".join(unmet), beliefs.states)
             self._go(rec, TaskState.GET_MOTION, t0)
             motion = self.robot.plan_motion(action, values)
             rec.timings["motion_planning"] += motion.seconds
             if not motion.ok:
-                return self._again(rec, t0, f"no motion for {action.atom}: {motion.reason}")
+                return self._again(rec, t0, f"no motion for {action.atom}: {motion.reason}", action, motion.reason,
+                                   beliefs.states)
             self._go(rec, TaskState.EXECUTE_ACTION, t0, f"planned in {motion.seconds * 1000:.0f} ms")
             result = self.robot.execute(action, motion)
             rec.timings["robot_movement"] += result.sim_seconds
             rec.metrics.update(result.metrics)
             if not result.ok:
-                return self._again(rec, t0, f"execution of {action.atom} failed: {result.reason}")
+                return self._again(rec, t0, f"execution of {action.atom} failed: {result.reason}", action,
+                                   result.reason, beliefs.states)
             self._go(rec, TaskState.CHECK_EFFECT, t0)
             beliefs = self._infer(rec)
             now = set(beliefs.states)
             wrong = _missing(now, self._observable(action.add)) + _present(now, self._observable(action.delete))
             if wrong:
-                return self._again(rec, t0, f"effect of {action.atom} not observed: {', '.join(wrong)}")
+                return self._again(rec, t0, f"effect of {action.atom} not observed: {', '.join(wrong)}",
+                                   action, "not observed: " + " ".join(wrong), beliefs.states)
             rec.executed.append(action.atom)
+            rec.feedback.append(done_fact(len(rec.attempts), index + 1, action))
         self._go(rec, TaskState.GET_CURRENT_ACTION, t0, "no actions left")
         beliefs = self._infer(rec)
         rec.final_states = beliefs.states

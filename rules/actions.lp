@@ -7,7 +7,8 @@
 %          behavior/2 (primitive Name, behavior module), fluent/2 (Name, Arity),
 %          action/2 (Instance, Name), pre/2, npre/2 (negative precondition), add/2, del/2,
 %          decompose/3 (Instance, Order, SubInstance), derived/2, derived/3, inherits/2, uses/2,
-%          observable/1 (fluent names perception can tell), about/2, anchor/1 (object relevance).
+%          observable/1 (fluent names perception can tell), about/2, anchor/1 (object relevance),
+%          hard/1, unsettled/1, drove/2 (what the failure feedback failed/4 means: "failure feedback").
 %
 % How to read an action (PDDL style, one block per action):
 %   action(hold_object(H,O,P), hold_object) :- <typed parameters>.     the instances
@@ -29,6 +30,7 @@
 % tray and delivering the tray.  A drink is poured into the cup that suits it (suitable/2).
 
 #defined init/1.  #defined goal/1.  #defined isa/2.  #defined suitable/2.  #defined maybe/1.  #defined expand/1.
+#defined failed/4.  #defined failed_when/2.  #defined done/3.
 
 % ---------------------------------------------------------------- types (from the ontology) --
 hand(H)   :- isa(H, robot_hand).
@@ -56,10 +58,16 @@ graspable(O) :- init(graspedBy(H, O)), hand(H).
 start(P) :- init(baseAt(P)).
 start(P) :- init(inWorkspace(P, _)), place(P).
 start(P) :- init(inWorkspace(O, _)), at(O, P), place(P).
-together(P, Q) :- start(P), start(Q), P != Q.
+start(P) :- parked(P).
+% ... unless an action there found no motion from where the base stands (failure feedback below),
+% or P's door is not open: the base stands before a closed door at its handle and before an open
+% one at the opening, so a door that changed (swung shut, ajar) needs the base to approach again
+stand(P) :- start(P), not unsettled(P), not door_not_open(P).
+door_not_open(P) :- hasDoor(P), not init(opened(P)).
+together(P, Q) :- stand(P), stand(Q), P != Q.
 % the initial state the planner starts from: the inferred states plus where the base stands
 initially(F) :- init(F).
-initially(baseAt(P)) :- start(P).
+initially(baseAt(P)) :- stand(P).
 % generic individuals of a goal: obj_cup = "some cup" (a goal may name the class, not the object)
 generic(obj_cup, cup).
 % which hand to prefer when both would do (planning.lp turns it into a #heuristic)
@@ -125,6 +133,9 @@ action(approach_arm(H,O,P), approach_arm) :- expand(approach_arm(H,O,P)).
 pre(A, openedHand(H)) :- action(A, approach_arm), A = approach_arm(H,O,P).
 pre(A, baseAt(P))     :- action(A, approach_arm), A = approach_arm(H,O,P).
 pre(A, emptyHand(H))  :- action(A, approach_arm), A = approach_arm(H,O,P).
+% into a container: its door open, nothing in front of O (perception tells both before the motion)
+pre(A, opened(P))     :- action(A, approach_arm), A = approach_arm(H,O,P), hasDoor(P), O != P.
+npre(A, obstruct(X,O)) :- action(A, approach_arm), A = approach_arm(H,O,P), graspable(X), X != O.
 add(A, armAt(H,O))    :- action(A, approach_arm), A = approach_arm(H,O,P).
 
 % 2 approach_base(P): drive the base to approach place P
@@ -159,6 +170,10 @@ del(A, baseAt(Q)) :- action(A, move_base), A = move_base(P), place(Q), Q != P, n
 schema(open_door, primitive). param(open_door, 1, hand). param(open_door, 2, container).
 action(open_door(H,C), open_door) :- expand(open_door(H,C)).
 add(A, opened(C)) :- action(A, open_door), A = open_door(H,C).
+% the base stood where the hand reaches the door's handle, which is not where an arm reaches into
+% the open container (the door swung into that place): it no longer stands "at C" afterwards,
+% so open_container's closing approach_base re-positions the base instead of being skipped
+del(A, baseAt(C)) :- action(A, open_door), A = open_door(H,C).
 
 % 13 open_hand(H): open the gripper (planned before a grasp when the hand is closed)
 schema(open_hand, primitive). param(open_hand, 1, hand). plannable(open_hand).
@@ -214,6 +229,7 @@ pre(A, obstruct(X,O))   :- action(A, relocate_obstacle), A = relocate_obstacle(H
 pre(A, baseAt(P))       :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P).
 pre(A, opened(P))       :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P), hasDoor(P).
 npre(A, obstruct(Y,X))  :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P), init(obstruct(Y,X)).
+npre(A, graspedBy(G,X)) :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P), hand(G).
 del(A, obstruct(X,O))   :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P).
 
 % 20 transfer_object(H, O, P): hand O over from H to person P (the robot stands at P)
@@ -334,6 +350,38 @@ add(A, openedHand(H))   :- action(A, stackup_object), A = stackup_object(H,O,T,P
 del(A, graspedBy(H,O))  :- action(A, stackup_object), A = stackup_object(H,O,T,P).
 decompose(A, 1, putup_object(H,O,T,P)) :- expand(A), A = stackup_object(H,O,T,P).
 decompose(A, 2, open_hand(H))          :- expand(A), A = stackup_object(H,O,T,P).
+
+% ---------------------------------------------------------------- failure feedback ----------
+% The executive's record of this command (rules/README.md): failed(N, Stage, Primitive, Compound),
+% failed_when(N, State) (what was perceived then), done(N, K, Primitive) (carried out in plan N).
+% Motion and execution failures say something about the plan; a precondition or effect that did
+% not hold is the world disagreeing, which re-inferring the states already tells the planner.
+hard(motion).  hard(execution).
+expand(A) :- failed(_, _, A, _).
+fl(F) :- failed_when(_, F).
+% where the base last drove to in plan N
+moved(N, K, P) :- done(N, K, approach_base(P)).
+moved(N, K, P) :- done(N, K, move_base(P)).
+moved_on(N, K) :- moved(N, K, _), moved(N, L, _), L > K.
+drove(N, P) :- moved(N, K, P), not moved_on(N, K).
+% A primitive that needs the base at P found no motion although the base had not driven to P in
+% that plan (it only stood near P: P's things in the workspace).  Standing there no longer counts
+% as being at P, so the next plan drives to P first (its approach_base is not skipped) -- until a
+% later plan has driven there.  A failure after driving there is planning.lp's business.
+unsettled(P) :- failed(N, S, A, _), hard(S), pre(A, baseAt(P)), not drove(N, P), not drove_after(N, P).
+drove_after(N, P) :- failed(N, _, _, _), drove(M, P), M > N.
+% Where the base stands by the record: the place of the last base move carried out in this
+% command, unless something moved the stance after it (a door opened from there, a base move
+% that failed on the way).
+stance_event(N, K) :- moved(N, K, _).
+stance_event(N, K) :- done(N, K, open_door(_, _)).
+stance_event(N, 1000) :- failed(N, execution, approach_base(_), _).
+stance_event(N, 1000) :- failed(N, execution, move_base(_), _).
+stance_later(N, K) :- stance_event(N, K), stance_event(M, _), M > N.
+stance_later(N, K) :- stance_event(N, K), stance_event(N, L), L > K.
+% (Not before a door: the stance there depends on the door's angle when the base stopped, which
+% the record does not tell; perception -- P's things in the workspace -- decides there.)
+parked(P) :- moved(N, K, P), not stance_later(N, K), not hasDoor(P).
 
 % ---------------------------------------------------------------- decomposition plumbing ----
 expand(B) :- expand(A), decompose(A, _, B).

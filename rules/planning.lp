@@ -1,8 +1,11 @@
 % planning.lp -- incremental (multi-shot) planning over the action library of actions.lp.
 %
 % Inputs : actions.lp (action/2, pre/2, npre/2, add/2, del/2, derived/2,3, plannable/1, uses/2,
-%          preferred/1, initially/1), goal/1 (the knowledge manager's goal atoms).
-% Outputs: occurs/2 (action instance, step), goal_unreachable/1, relaxed_ok/1 (lower bound).
+%          preferred/1, initially/1, hard/1), goal/1 (the knowledge manager's goal atoms),
+%          failed/4, failed_when/2 (what failed earlier in this command, and what was perceived
+%          then: the system manager's failure feedback).
+% Outputs: occurs/2 (action instance, step), goal_unreachable/1, relaxed_ok/1 (lower bound),
+%          avoid/1 (planned actions not to plan again).
 % Parts  : base (once), step(t) and check(t) for t = 1, 2, ...; #external query(t) asks for the
 %          goal at t (planner/task.py assigns it and releases it at the next horizon).
 %
@@ -13,6 +16,7 @@
 % so horizons that cannot reach the goal are not searched.
 
 #defined goal/1.  #defined npre/2.  #defined del/2.  #defined derived/2.  #defined derived/3.
+#defined failed/4.  #defined failed_when/2.  #defined hard/1.
 
 #program base.
 % ---- relaxed reachability (it also instantiates the library through maybe/1)
@@ -42,8 +46,22 @@ aarg(A, X) :- reach(A), pre(A, F), about(F, X).
 aarg(A, X) :- reach(A), npre(A, F), about(F, X).
 aarg(A, X) :- reach(A), add(A, F), about(F, X).
 aarg(A, X) :- reach(A), del(A, F), about(F, X).
-ok(A) :- reach(A), prune_objects = 0.
-ok(A) :- reach(A), prune_objects = 1, robj(X) : aarg(A, X).
+ok(A) :- reach(A), prune_objects = 0, not avoid(A).
+ok(A) :- reach(A), prune_objects = 1, not avoid(A), robj(X) : aarg(A, X).
+
+% ---- failure feedback: a planned action whose same primitive failed the same hard way twice in
+% this command, in the same world, is not planned again (the first failure already changed the
+% plan where a rule knows how: actions.lp's unsettled/1); the planner finds another way (the
+% other hand, another cup, ...) or proves there is none.  The same world: no state about the
+% primitive's objects (its hand, object, place) was perceived at one failure and not at the
+% other -- the door had swung shut the first time, say.
+twice(M, N, C) :- failed(M, S, P, C), failed(N, S, P, C), M < N, hard(S).
+fobj(N, X) :- failed(N, _, P, _), pre(P, F), about(F, X).
+fobj(N, X) :- failed(N, _, P, _), add(P, F), about(F, X).
+fobj(N, X) :- failed(N, _, P, _), del(P, F), about(F, X).
+changed(M, N) :- twice(M, N, _), fobj(N, X), failed_when(M, F), not failed_when(N, F), about(F, X).
+changed(M, N) :- twice(M, N, _), fobj(N, X), failed_when(N, F), not failed_when(M, F), about(F, X).
+avoid(C) :- twice(M, N, C), not changed(M, N).
 
 % ---- backward relevance from the goal
 rel(F) :- goal(F).

@@ -34,8 +34,12 @@ def test_case7_contains_the_papers_sequence() -> None:
             ("approach_base", ("obj_human",)), ("transfer_object", ("right_hand", "obj_milk", "obj_human"))]
     it = iter(names)
     assert all(w in it for w in want), names
-    # the second approach_base of open_container and the takeout's approach_base are skipped (robot there)
-    assert sum(1 for n, a in names if n == "approach_base" and a == ("obj_fridge",)) == 1
+    # open_container drives to the fridge twice: to the handle, then (the door open) before the opening;
+    # the takeout's approach_base is skipped (the robot stands there already)
+    fridge = [i for i, (n, a) in enumerate(names) if n == "approach_base" and a == ("obj_fridge",)]
+    opened = names.index(("open_door", ("right_hand", "obj_fridge")))
+    assert len(fridge) == 2 and fridge[0] < opened < fridge[1], names
+    assert names[fridge[1] + 1] == ("approach_arm", ("right_hand", "obj_milk", "obj_fridge")), names
 
 
 def test_behaviors_come_from_the_library() -> None:
