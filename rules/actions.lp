@@ -308,6 +308,7 @@ action(open_container(H,C), open_container) :- hand(H), hasDoor(C), place(C).
 action(open_container(H,C), open_container) :- expand(open_container(H,C)).
 pre(A, emptyHand(H))    :- action(A, open_container), A = open_container(H,C).
 pre(A, openedHand(H))   :- action(A, open_container), A = open_container(H,C).
+npre(A, opened(C))      :- action(A, open_container), A = open_container(H,C).
 add(A, opened(C))       :- action(A, open_container), A = open_container(H,C).
 add(A, baseAt(C))       :- action(A, open_container), A = open_container(H,C).
 del(A, baseAt(Q))       :- action(A, open_container), A = open_container(H,C), place(Q), Q != C, not together(C, Q).
@@ -379,9 +380,10 @@ stance_event(N, 1000) :- failed(N, execution, approach_base(_), _).
 stance_event(N, 1000) :- failed(N, execution, move_base(_), _).
 stance_later(N, K) :- stance_event(N, K), stance_event(M, _), M > N.
 stance_later(N, K) :- stance_event(N, K), stance_event(N, L), L > K.
-% (Not before a door: the stance there depends on the door's angle when the base stopped, which
-% the record does not tell; perception -- P's things in the workspace -- decides there.)
+% Before a door the stance depends on the door's angle when the base stopped: the record counts
+% there only when the door was open at the failure that ended that plan and is open now.
 parked(P) :- moved(N, K, P), not stance_later(N, K), not hasDoor(P).
+parked(P) :- moved(N, K, P), not stance_later(N, K), hasDoor(P), failed_when(N, opened(P)), init(opened(P)).
 
 % ---------------------------------------------------------------- decomposition plumbing ----
 expand(B) :- expand(A), decompose(A, _, B).

@@ -96,13 +96,33 @@ class FaultInjector:
         self.world.step_seconds(0.5, count_time=False)
 
     def _door_shut(self, args: Sequence[str]) -> None:
+        """Every door swings shut, each until it is shut or meets the robot (it never passes through it)."""
+        c = self.world.client
         for name, b in self.world.bodies.items():
             for part, j in b.revolute.items():
                 spec = next(p for p in b.spec.parts if p.name == part)
-                if not spec.side:  # a door, not a person's arm
-                    self.world.client.resetJointState(b.id, j, 0.0)
-                    self.log.append(f"the door of {name} swung shut")
+                if spec.side:  # a person's arm, not a door
+                    continue
+                start = float(c.getJointState(b.id, j)[0])
+                angle = self._swing(b.id, j, start)
+                c.setJointMotorControl2(b.id, j, bullet.VELOCITY_CONTROL, targetVelocity=0, force=1.5)
+                self.log.append(f"the door of {name} swung from {math.degrees(start):.0f} to {math.degrees(angle):.0f} degrees")
         self.world.step_seconds(0.1, count_time=False)
+
+    def _swing(self, body: int, joint: int, start: float) -> float:
+        """Turn a door from ``start`` toward 0 in 1-degree steps; stop at the last angle clear of the robot."""
+        c = self.world.client
+        step = math.radians(1.0) * (1 if start < 0 else -1)
+        angle = start
+        while abs(angle) > 1e-9:
+            nxt = 0.0 if abs(angle) <= abs(step) else angle + step
+            c.resetJointState(body, joint, nxt)
+            c.performCollisionDetection()
+            if c.getClosestPoints(body, self.world.robot_id, 0.002, linkIndexA=joint):
+                c.resetJointState(body, joint, angle)
+                break
+            angle = nxt
+        return angle
 
     def _hand_withdrawn(self, args: Sequence[str]) -> None:
         for name, b in self.world.bodies.items():
