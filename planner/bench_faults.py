@@ -1,7 +1,8 @@
 """``stamp bench faults``: success per injected fault kind over N seeded trials.
 
-The faults are the scenario files ``tests/scenarios/fault_*.toml`` (each names its fault kind in
-``[faults]``); a trial passes when the scenario's expectations hold for that seed.
+The faults are the scenario files ``tests/scenarios/fault_*.toml`` and, so that every fault kind is
+reported, the pending ones in ``tests/scenarios/pending/`` (marked ``pending``); each names its
+fault kind in ``[faults]``. A trial passes when the scenario's expectations hold for that seed.
 """
 
 from __future__ import annotations
@@ -28,8 +29,9 @@ def _trial(path: str, seed: int, kb: str | None, rules: str | None) -> dict[str,
 
 
 def bench_faults(args: argparse.Namespace) -> int:
-    files = sorted(SCENARIOS.glob("fault_*.toml"))
+    files = sorted(SCENARIOS.glob("fault_*.toml")) + sorted((SCENARIOS / "pending").glob("fault_*.toml"))
     kinds = {str(f): str(load_scenario(f).faults.get("kind", "?")) for f in files}
+    pending = {kinds[str(f)] for f in files if f.parent.name == "pending"}
     jobs = [(str(f), s) for f in files for s in range(args.trials)]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
@@ -38,14 +40,15 @@ def bench_faults(args: argparse.Namespace) -> int:
     for r, (p, _) in zip(results, jobs):
         per.setdefault(kinds[p], []).append(r)
     rows = []
-    print(f"{'fault kind':<20} trials  success  retries(mean)  first failure")
+    print(f"{'fault kind':<28} trials  success  retries(mean)  first failure")
     for kind, rs in sorted(per.items()):
         ok = sum(r["passed"] for r in rs)
         first = next((("; ".join(r["problems"]) or str(r["failure"]))[:70] for r in rs if not r["passed"]), "")
         mean_retries = sum(r["retries"] for r in rs) / len(rs)
         rows.append({"fault": kind, "trials": len(rs), "success_rate": ok / len(rs), "mean_retries": mean_retries,
-                     "failures": [r for r in rs if not r["passed"]][:5]})
-        print(f"{kind:<20} {len(rs):>6}  {ok / len(rs) * 100:6.1f}%  {mean_retries:13.2f}  {first}")
+                     "pending": kind in pending, "failures": [r for r in rs if not r["passed"]][:5]})
+        label = kind + (" (pending)" if kind in pending else "")
+        print(f"{label:<28} {len(rs):>6}  {ok / len(rs) * 100:6.1f}%  {mean_retries:13.2f}  {first}")
     wall = time.perf_counter() - t0
     print(f"target: at least 95% per recoverable fault; wall time {wall:.1f} s")
     data = {"kind": "faults", "machine": machine(), "trials": args.trials, "per_fault": rows, "wall_s": wall}

@@ -83,11 +83,14 @@ class TaskPlanner:
         stats["relevant_actions"] = _count(ctl, "use", 1)
         stats["reachable_actions"] = _count(ctl, "reach", 1)
         base = TaskPlan((), tuple(init), tuple(goal), tuple(facts))
+        # actions the failure feedback rules out (planning.lp's avoid/1): said when no plan is found
+        avoided = sorted(str(a.symbol.arguments[0]) for a in ctl.symbolic_atoms.by_signature("avoid", 1) if a.is_fact)
+        note = (f"not planned again after failing twice: {', '.join(avoided)}",) if avoided else ()
         unreachable = sorted(str(a.symbol.arguments[0]) for a in ctl.symbolic_atoms.by_signature("goal_unreachable", 1) if a.is_fact)
         if unreachable:
             return PlanResult(
                 PlanStatus.UNSOLVABLE_PROVEN, None,
-                tuple(f"no action sequence can make {g} true" for g in unreachable), self._done(stats, t_start),
+                (*(f"no action sequence can make {g} true" for g in unreachable), *note), self._done(stats, t_start),
             )
         if all(_fact(ctl, clingo.Function("true", [clingo.parse_term(g), clingo.Number(0)])) for g in goal):
             return PlanResult(PlanStatus.SOLVED, base, ("the goal holds already",), self._done(stats, t_start))
@@ -106,7 +109,7 @@ class TaskPlanner:
                     stats["may_retry"] = float(prune)
                     return PlanResult(
                         PlanStatus.UNSOLVABLE_PROVEN, None,
-                        ("the goal is unreachable even ignoring delete effects",), self._done(stats, t_start),
+                        ("the goal is unreachable even ignoring delete effects", *note), self._done(stats, t_start),
                     )
                 prev_levels = levels
                 continue

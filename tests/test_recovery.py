@@ -122,3 +122,18 @@ def test_after_a_failed_command_the_next_command_in_the_same_process_succeeds() 
     ok = run_command("Give me a cup", RunOptions())
     assert ok["success"] and ok["retries"] == 0 and ok["feedback"] == [
         f"done(1,{i},{a})" for i, a in enumerate(ok["executed"], 1)]
+
+
+def test_when_nothing_is_left_the_planner_says_what_it_would_not_plan_again() -> None:
+    init, goal, facts = problem("cup_table")
+    for hand in ("right_hand", "left_hand"):
+        from planner.system import PrimitiveAction
+
+        a = PrimitiveAction("approach_arm", (hand, "obj_mug", "obj_table"), "ApproachToObject", (),
+                            compound=f"hold_object({hand},obj_mug,obj_table)")
+        facts += failure_facts(1 if hand == "right_hand" else 3, "motion", a, "no IK solution", SEEN)
+        facts += failure_facts(2 if hand == "right_hand" else 4, "motion", a, "no IK solution", SEEN)
+    r = plan(init, goal, facts)
+    assert r.plan is None
+    assert "not planned again after failing twice: hold_object(left_hand,obj_mug,obj_table), " \
+           "hold_object(right_hand,obj_mug,obj_table)" in r.reason
