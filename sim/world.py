@@ -46,6 +46,11 @@ RANDOM_YAW_RAD = math.radians(8.0)  # ... and turns it up to 8 degrees about the
 Pose7 = tuple[tuple[float, ...], tuple[float, ...]]
 
 
+def _to_box(p: Sequence[float], lo: Sequence[float], hi: Sequence[float]) -> float:
+    """Distance from point ``p`` to the axis-aligned box ``lo``-``hi`` (0 inside)."""
+    return math.sqrt(sum(max(a - x, 0.0, x - b) ** 2 for x, a, b in zip(p, lo, hi)))
+
+
 class World:
     """A simulated scene with the robot in it, headless unless ``gui``.
 
@@ -169,21 +174,81 @@ class World:
             out[spec.side] = (float(hp[0]), float(hp[1]), float(hp[2]))
         return out
 
-    def person_take(self, person: str, obj: str, reach: float = 0.15) -> str | None:
-        """The person takes ``obj`` with the nearer hand if its middle is within ``reach`` m of it; returns the side or None.
+    def person_arm_arc(self, person: str, fractions: Sequence[float] = (1.0, 0.85, 0.7, 0.6, 0.5)) -> dict[str, list[tuple[float, float, float]]]:
+        """Where each of a person's hands is with its arm at these fractions of its range (1 = held out,
+        the arm's upper limit): side -> points. Read by turning each arm there and back at once."""
+        b = self.built(person)
+        out: dict[str, list[tuple[float, float, float]]] = {}
+        for arm, j, spec, hand in self._arms(person):
+            angle, vel = self.client.getJointState(b.id, j)[:2]
+            pts = []
+            for f in fractions:
+                self.client.resetJointState(b.id, j, spec.joint.lower + f * (spec.joint.upper - spec.joint.lower))
+                fp, fq = self.part_frame(person, hand.name)
+                hp, _ = bullet.multiply(fp, fq, hand.pose.xyz, (0, 0, 0, 1))
+                pts.append((float(hp[0]), float(hp[1]), float(hp[2])))
+            self.client.resetJointState(b.id, j, angle, vel)
+            out[spec.side] = pts
+        return out
+
+    def person_reach_to(self, person: str, side: str, point: Sequence[float], avoid: str | None = None, samples: int = 36) -> float:
+        """Turn a person's ``side`` arm (at once) to where its hand comes nearest ``point``; returns that distance (m).
+
+        The person reaches for what is offered, down to the arm's middle position at least (a hand
+        held out lower than it hangs is not reaching), and stops at ``avoid`` (the object taken:
+        the hand comes up under a tray, not into it)."""
+        b = self.built(person)
+        for arm, j, spec, hand in self._arms(person):
+            if spec.side != side:
+                continue
+            lo = spec.joint.lower + 0.5 * (spec.joint.upper - spec.joint.lower)
+            best = (math.inf, spec.joint.upper)
+            other = self.body_id(avoid) if avoid else None
+            for k in range(samples + 1):
+                a = lo + (spec.joint.upper - lo) * k / samples
+                self.client.resetJointState(b.id, j, a)
+                if other is not None and any(pt[8] < -0.001 for pt in self.client.getClosestPoints(b.id, other, 0.0)):
+                    continue
+                fp, fq = self.part_frame(person, hand.name)
+                hp, _ = bullet.multiply(fp, fq, hand.pose.xyz, (0, 0, 0, 1))
+                best = min(best, (math.dist(hp, point), a))
+            self.client.resetJointState(b.id, j, best[1])
+            self.client.setJointMotorControl2(b.id, j, bullet.POSITION_CONTROL, targetPosition=best[1], force=200)
+            return best[0]
+        raise SimError(f"{person} has no {side} arm (a part with stamp:side {side!r} and a joint)")
+
+    def _arms(self, person: str) -> list[tuple[str, int, Any, Any]]:
+        """A person's arms: (arm part, joint index, arm part spec, hand part spec) per side."""
+        b = self.built(person)
+        out = []
+        for arm, j in b.revolute.items():
+            spec = next(p for p in b.spec.parts if p.name == arm)
+            if not spec.side or spec.joint is None:
+                continue
+            hand = next((p for p in b.spec.parts if p.side == spec.side and p.joint is not None and p.name not in b.revolute), None)
+            if hand is not None:
+                out.append((arm, j, spec, hand))
+        return out
+
+    def person_take(self, person: str, obj: str, reach: float = 0.15, touch: float = 0.07) -> str | None:
+        """The person takes ``obj`` with the nearer hand if its middle is within ``reach`` m of it, or its
+        bounds within ``touch`` m (a tall carton, a tray held out over the palm); returns the side or None.
 
         The object is fixed to that hand (a handover: the robot may then open its gripper).
         """
         b = self.built(person)
-        lo, hi = self.client.getAABB(self.body_id(obj), -1)
+        body = self.body_id(obj)
+        lo, hi = self.client.getAABB(body, -1)
         op = tuple((u + v) / 2 for u, v in zip(lo, hi))  # the object's middle, not its footprint
+        boxes = [self.client.getAABB(body, link) for link in range(-1, self.client.getNumJoints(body))]
         best: tuple[float, str, int] | None = None
         for part in b.spec.parts:
             if part.side and part.joint is not None and part.name not in b.revolute:  # a hand
                 fp, fq = self.part_frame(person, part.name)
                 hp, _ = bullet.multiply(fp, fq, part.pose.xyz, (0, 0, 0, 1))
                 d = math.dist(hp, op)
-                if d <= reach and (best is None or d < best[0]):
+                near = min(_to_box(hp, bl, bh) for bl, bh in boxes)
+                if (d <= reach or near <= touch) and (best is None or d < best[0]):
                     best = (d, part.side, b.link_of_part[part.name])
         if best is None:
             return None

@@ -13,7 +13,7 @@ from planner.motion.message import BehaviorMessage, ObjectMsg
 from planner.motion.ompl_backend import PlanOptions
 from planner.motion.plan_util import (GOAL_COLLISION, NO_PATH, Ctx, MotionResult, Recorder, Step, cartesian_path,
                                       check_segments, plan_path, timed)
-from planner.motion.arm import _centre
+from planner.motion.arm import HELD_OFF_CENTRE, _centre, riders
 
 BASE_HALF = (0.25, 0.23)  # the base's footprint (half sizes, m) as the 2D map sees it
 BASE_CLEARANCE = 0.03
@@ -23,6 +23,9 @@ DOOR_GAP = 0.2  # room between the base and a closed door: the hands at home rea
 DOOR_CLOSED = math.radians(10.0)
 ARMS_CENTRE, ARMS_HALF = (0.33, -0.015), (0.12, 0.265)  # the arms at home, in the base frame (m)
 CARRY_LIFT = 0.05  # a held object leaves its support by this much before the base drives
+HANDOVER_M = 0.32  # the base centre this far from where the person's hand goes: the arm offers it in front
+OFFER_SHORT = 0.8  # a tray held by its handle comes this fraction of the way from the person's centre to the held-out hand
+RIDER_TILT = math.radians(6.0)  # a carried tray tilts no more than this while something stands on it
 HAND_HEIGHT = 0.8  # the arms at home pass over furniture lower than this (a table)
 ONE_ARM = (0.33, 0.21), (0.12, 0.09)  # the left arm at home (mirror for the right), base frame (m)
 STOWED = 0.15  # rad: an arm this near its home posture is left as it is
@@ -124,8 +127,15 @@ def base_validity(boxes: Sequence[tuple[float, float, float, float]], clearance:
     return valid
 
 
-def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], baseline: bool, standoff: float = 0.32) -> list[tuple[float, float, float]]:
-    """Base poses facing the target from its approach side, as close as the map allows."""
+def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], baseline: bool, standoff: float = 0.32,
+              offer: Sequence[float] | None = None, offer_valid: Callable[[Sequence[float]], bool] | None = None
+              ) -> list[tuple[float, float, float]]:
+    """Base poses facing the target from its approach side, as close as the map allows.
+
+    :param offer: base-frame (x, y) of what the hands carry, held off-centre (a tray by its handle):
+        driving to a person, the base first tries to stand where that comes before the person's hand
+        (checked with ``offer_valid``, default ``valid``).
+    """
     if msg.goal_position is not None and msg.target_object is None:
         g = msg.goal_position
         return [(g.xyz[0], g.xyz[1], g.rpy[2])]
@@ -138,6 +148,8 @@ def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], ba
         c = np.array([(f[0] + f[2]) / 2, (f[1] + f[3]) / 2, c[2]])
     cur = msg.current_position.xyz if msg.current_position else (0.0, 0.0, 0.0)
     home = yaw_of(np.asarray(cur[:2]) - c[:2])  # from the target towards where the robot is now
+    if msg.person_reach and offer is not None:  # a tray is served from the person's front, where their hands reach out
+        home = yaw_of(np.mean(np.asarray(msg.person_reach, float)[:, :2], axis=0) - c[:2])
     door = closed_door_handle(tgt)
     front = _front(tgt)
     on_it = _standing_on(msg, tgt)
@@ -152,6 +164,8 @@ def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], ba
         inside = tgt.affordance("contain")
         c, home = (np.asarray(inside.pose.xyz) if inside else c), yaw_of(front)
     found = []
+    if offer is not None and msg.person_reach:
+        found = _offering_poses(msg, offer_valid or valid, c, home, offer)
     offsets = [math.radians(d) for d in range(-150, 181, 30)]
     # beside an open door the arms may need the base shifted along the opening, away from the leaf
     shifts = (0.0, 0.04, -0.04, 0.08, -0.08) if front is not None and door is None else (0.0,)
@@ -163,7 +177,7 @@ def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], ba
         a = home + off
         u = np.array([math.cos(a), math.sin(a)])
         for shift in shifts:
-            for k in range(45):  # march out until the footprint is free, but stay within reach
+            for k in range(60):  # march out until the footprint is free, but stay within reach
                 d = standoff + 0.02 * k
                 q = (float(c[0] + u[0] * d - u[1] * shift), float(c[1] + u[1] * d + u[0] * shift), wrap_angle(a + math.pi))
                 if valid(q):
@@ -172,6 +186,25 @@ def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], ba
     if baseline:
         return [q for _, q in found]
     return [q for _, q in sorted(found)]
+
+
+def _offering_poses(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], c: np.ndarray, home: float,
+                    offer: Sequence[float]) -> list[tuple[float, tuple[float, float, float]]]:
+    """Base poses facing the person that bring the carried object (base-frame ``offer``) in front of one of
+    the person's hands, a little short of where it is held out (the person reaches the rest), ranked first."""
+    out = []
+    for p in msg.person_reach:
+        p_near = c[:2] + (np.asarray(p[:2]) - c[:2]) * OFFER_SHORT  # the hand lower on its arm's sweep is nearer the body
+        for off in (0.0, -0.3, 0.3, -0.6, 0.6):
+            yaw = wrap_angle(home + off + math.pi)
+            r = np.array([[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]])
+            for back in (0.0, 0.05, 0.1, 0.15):
+                xy = p_near - r @ (np.asarray(offer[:2]) + np.array([back, 0.0]))
+                q = (float(xy[0]), float(xy[1]), yaw)
+                if valid(q):
+                    out.append((-10.0 + 0.1 * abs(off) + back, q))  # before any other stand-off
+                    break
+    return out
 
 
 def _path_free(valid: Callable[[Sequence[float]], bool], path: Sequence[Sequence[float]], step: float = 0.02) -> bool:
@@ -193,13 +226,6 @@ def _yaw_in_limits(path: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
     return [(q[0], q[1], wrap_angle(q[2])) for q in path]
 
 
-def riders(msg: BehaviorMessage, held: str) -> list[str]:
-    """Movable things standing on ``held`` (the milk on a carried tray): they travel with it."""
-    from planner.motion.arm import _support_of
-
-    return [o.name for o in msg.dynamic_objects if o.name != held and held in _support_of(msg, o)]
-
-
 def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: str) -> list[Step] | None:
     """Lift what the hand holds off its support and draw it in towards the shoulder, so that it
     leaves a shelf or a cabinet before the base drives (it would be dragged along otherwise)."""
@@ -214,6 +240,7 @@ def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: st
 
 def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, carried: list[str]) -> list[Step] | None:
     from planner.motion.arm import _support_of, arm_joints
+    from sim.types import BASE_JOINTS, WAIST_JOINTS
 
     held = carried[0]
     obj = next(o for o in msg.dynamic_objects if o.name == held)
@@ -221,6 +248,7 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
     q0 = ctx.joint_positions(names)
     p0, orn = ctx.tool_pose(hand)
     up = (p0[0], p0[1], p0[2] + CARRY_LIFT)
+    level = RIDER_TILT if len(carried) > 1 else None  # what rides on a tray stays on while the tray stays level
     # the lift: what rides on the held object lifts with it; only the held one is checked (its support may touch it)
     valid = ctx.validity(names, held=[held], ignore=_support_of(msg, obj) + carried[1:])
     lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3)
@@ -229,13 +257,17 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
     vel = ctx.velocity(names)
     steps = [timed(ctx, names, lifted, vel, slow=0.25)]
     # then the waist upright and the object drawn in, held in front of the shoulder
-    from sim.types import BASE_JOINTS, WAIST_JOINTS
-
     both = tuple(WAIST_JOINTS) + names
     start = ctx.joint_positions(WAIST_JOINTS) + tuple(lifted[-1])
     w_home = ctx.home(WAIST_JOINTS)
     yaw = ctx.joint_positions(BASE_JOINTS)[2]
     fwd = np.array([math.cos(yaw), math.sin(yaw)])
+    valid = ctx.validity(both, held=carried, max_tilt=level)
+    if level is not None:  # a loaded tray: straight, level moves only (a joint path would tip it on the way)
+        drawn = _draw_in_level(ctx, hand, names, lifted[-1], up, orn, fwd, valid)
+        if drawn is not None:
+            steps.append(timed(ctx, names, drawn, vel, slow=0.3))
+        return steps
     with ctx.assume(WAIST_JOINTS, w_home, {}):
         sh = np.asarray(ctx.shoulder(hand))
         goal = None
@@ -245,7 +277,6 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
                 break
     if goal is None:
         return steps  # lifted, at least: nothing drags
-    valid = ctx.validity(both, held=carried)
     res = plan_path(ctx, rec, both, valid, start, [tuple(w_home) + tuple(goal)], len(rec.queries))
     if res.ok:
         steps.append(timed(ctx, both, res.path, ctx.velocity(both), slow=0.4))
@@ -259,6 +290,23 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
             steps.append(timed(ctx, both, drawn, ctx.velocity(both), slow=0.4))
             break
     return steps
+
+
+def _draw_in_level(ctx: Ctx, hand: str, names: tuple[str, ...], q: tuple[float, ...], up: Sequence[float], orn: Sequence[float],
+                   fwd: np.ndarray, valid: Callable[[Sequence[float]], bool]) -> list[tuple[float, ...]] | None:
+    """The held object moved straight, orientation kept, to in front of the shoulder (or part way there)."""
+    from sim.types import WAIST_JOINTS
+
+    sh = np.asarray(ctx.shoulder(hand))
+    for reach in (0.34, 0.4, 0.28):
+        end = (sh[0] + fwd[0] * reach, sh[1] + fwd[1] * reach, up[2])
+        path = cartesian_path(ctx, hand, names, q, (up, orn), (end, orn), n=8)
+        if path is None:
+            continue
+        full = [tuple(ctx.joint_positions(WAIST_JOINTS)) + tuple(p) for p in path]
+        if check_segments(valid, full):
+            return path
+    return None
 
 
 def _standing_on(msg: BehaviorMessage, support: ObjectMsg) -> np.ndarray | None:
@@ -338,6 +386,100 @@ def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | No
     return steps
 
 
+def _carried_rects(ctx: Ctx, msg: BehaviorMessage, stow: Sequence[Step]) -> list[tuple]:
+    """What the hands carry, where it is once the arms are stowed: its name, a base-frame rectangle
+    (centre x, y, half sizes x, y) and its height range (z0, z1) in the world."""
+    from sim.types import BASE_JOINTS, TOOL_LINKS
+
+    world = getattr(ctx, "world", None)
+    if world is None:
+        return []
+    end: dict[str, float] = {}
+    for st in stow:  # the joints as the stow steps leave them
+        if st.trajectory is not None:
+            end.update(zip(st.trajectory.joint_names, st.trajectory.positions[-1]))
+    bx, by, byaw = ctx.joint_positions(BASE_JOINTS)
+    c, s = math.cos(byaw), math.sin(byaw)
+    objs = {o.name: o for o in msg.dynamic_objects}
+    out = []
+    for hand in TOOL_LINKS:
+        held = world.held_by(hand)
+        if not held or held not in objs:
+            continue
+        t0 = ctx.tool_pose(hand)
+        t1 = ctx.tool_pose_at(hand, tuple(end), tuple(end.values())) if end else t0
+        m0, m1 = matrix_from_quat(t0[1]), matrix_from_quat(t1[1])
+        for name in (held, *riders(msg, held)):
+            lo, hi = objs[name].box
+            pts = []
+            for corner in ((x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])):
+                w = m1 @ (m0.T @ (np.asarray(corner) - np.asarray(t0[0]))) + np.asarray(t1[0])
+                dx, dy = w[0] - bx, w[1] - by
+                pts.append((dx * c + dy * s, -dx * s + dy * c, w[2]))
+            xs, ys, zs = zip(*pts)
+            out.append((name, (min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2, (max(xs) - min(xs)) / 2,
+                        (max(ys) - min(ys)) / 2, min(zs), max(zs)))
+    return out
+
+
+def _carry_clear(valid: Callable[[Sequence[float]], bool], rects: Sequence[tuple], msg: BehaviorMessage,
+                 clearance: float = BASE_CLEARANCE) -> Callable[[Sequence[float]], bool]:
+    """``valid`` and what the hands carry (rigid with the base as it drives) meets nothing standing at its height."""
+    if not rects:
+        return valid
+    carried = {r[0] for r in rects}
+    others = [o for o in (*msg.static_objects, *msg.dynamic_objects, *([msg.target_object] if msg.target_object else []))
+              if o.name not in carried]
+    checks = []
+    for _, ox, oy, hx, hy, z0, z1 in rects:
+        near = [(o.box[0][0], o.box[0][1], o.box[1][0], o.box[1][1]) for o in others
+                if o.box[0][2] < z1 and o.box[1][2] > z0 + 0.005]  # at its height (not the support it just left)
+        checks.append((ox, oy, hx + clearance, hy + clearance, near))
+
+    def ok(q: Sequence[float]) -> bool:
+        if not valid(q):
+            return False
+        c, s = math.cos(q[2]), math.sin(q[2])
+        for ox, oy, hx, hy, near in checks:
+            cx, cy = q[0] + ox * c - oy * s, q[1] + ox * s + oy * c
+            if any(_hits(cx, cy, q[2], hx, hy, b) for b in near):
+                return False
+        return True
+
+    return ok
+
+
+def _handover_room(valid: Callable[[Sequence[float]], bool], reach: Sequence[Sequence[float]],
+                   need: float) -> Callable[[Sequence[float]], bool]:
+    """``valid`` and the person's nearest held-out hand point at least ``need`` m from the base centre:
+    room for the arm to offer there (a person's hand over the base cannot be served)."""
+    pts = [(float(p[0]), float(p[1])) for p in reach]
+    return lambda q: valid(q) and min(math.hypot(x - q[0], y - q[1]) for x, y in pts) >= need
+
+
+def _held_name(ctx: Ctx) -> str | None:
+    """What a robot hand holds (the first hand that holds something)."""
+    from sim.types import TOOL_LINKS
+
+    world = getattr(ctx, "world", None)
+    return next((world.held_by(h) for h in TOOL_LINKS if world is not None and world.held_by(h)), None)
+
+
+def _held_off_centre(ctx: Ctx, msg: BehaviorMessage) -> float:
+    """How far from the hand the frame of what it holds lies (a tray held by its handle: its middle is offered)."""
+    from sim.types import TOOL_LINKS
+
+    world = getattr(ctx, "world", None)
+    objs = {o.name: o for o in msg.dynamic_objects}
+    out = 0.0
+    for hand in TOOL_LINKS:
+        held = world.held_by(hand) if world is not None else None
+        if held in objs:
+            t = ctx.tool_pose(hand)[0]
+            out = max(out, math.hypot(t[0] - objs[held].pose.xyz[0], t[1] - objs[held].pose.xyz[1]))
+    return out
+
+
 def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
     """RRT* in SE(2) over the 2D map to a pose in front of the target, arriving along its approach line."""
     from planner.motion.ompl_backend import plan_se2
@@ -354,6 +496,10 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         valid = base_validity(boxes, 0.0, leaves)
         if not valid(start):  # next to the door it just opened
             valid = base_validity(boxes, 0.0)
+    rects = _carried_rects(ctx, msg, stow)
+    carrying = _carry_clear(valid, rects, msg)
+    if carrying(start):  # a carried tray reaches out in front: it must not meet a person or a shelf either
+        valid = carrying
     goal_valid = valid
     tgt = msg.target_object
     if tgt is not None and tgt.box[0][2] < BASE_HEIGHT and tgt.box[1][2] > HAND_HEIGHT:
@@ -363,10 +509,17 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         b0 = own[0]
         grown = [b for b in boxes if b != b0] + [(b0[0] - g, b0[1] - g, b0[2] + g, b0[3] + g)]
         goal_valid = base_validity(grown, tall=leaves)
+        if valid is carrying:
+            goal_valid = _carry_clear(goal_valid, rects, msg)
+    offer_valid = goal_valid
+    if msg.person_reach:  # a handover follows: the person's hand out in front, not over the base
+        goal_valid = _handover_room(goal_valid, msg.person_reach, HANDOVER_M + _held_off_centre(ctx, msg))
     on = _things_on(msg, tgt) if tgt is not None else []
     if on:
         goal_valid = _one_arm_clear(goal_valid, on)
-    goals = base_goal(msg, goal_valid, baseline)
+    held_obj = next((r for r in rects if r[0] == _held_name(ctx)), None)
+    offer = (held_obj[1], held_obj[2]) if held_obj is not None and _held_off_centre(ctx, msg) > HELD_OFF_CENTRE else None
+    goals = base_goal(msg, goal_valid, baseline, offer=offer, offer_valid=offer_valid)
     if not goals:
         return rec.fail(GOAL_COLLISION if msg.target_object else "no goal position")
     xs = [b[0] for b in boxes] + [b[2] for b in boxes] + [start[0], *(g[0] for g in goals)]

@@ -87,17 +87,8 @@ def world_view(world: Any) -> WorldView:
     holding = {h: world.held_by(h) for h in TOOL_LINKS if world.held_by(h)}
     base = world.robot.base_pose()
     reach = {name: world.person_reach(name) for name in person_hands}
-    return WorldView(objects, tuple(base), tools, holding, person_hands, extended, door_angles, reach)  # type: ignore[arg-type]
-
-
-def _extended(world: Any, person: str, side: str) -> bool:
-    """Whether a person's ``side`` arm is held out (its joint past the middle of its range, towards the upper limit)."""
-    b = world.built(person)
-    for part, j in b.revolute.items():
-        spec = next(p for p in b.spec.parts if p.name == part)
-        if spec.side == side and spec.joint is not None:
-            return world.client.getJointState(b.id, j)[0] > 0.5 * (spec.joint.lower + spec.joint.upper)
-    return False
+    arc = {name: {side: tuple(pts) for side, pts in world.person_arm_arc(name).items()} for name in person_hands}
+    return WorldView(objects, tuple(base), tools, holding, person_hands, extended, door_angles, reach, arc)  # type: ignore[arg-type]
 
 
 class SimContext:
@@ -195,9 +186,9 @@ class SimContext:
         return c.multiplyTransforms(at[0], at[1], rel[0], rel[1])
 
     def validity(self, names: Sequence[str], held: Sequence[str] = (), ignore: Sequence[str] = (),
-                 hands_touching: Sequence[str] = (), max_tilt: float | None = None) -> Any:
+                 hands_touching: Sequence[str] = (), max_tilt: float | None = None, margin: float = 0.0) -> Any:
         return make_validity_fn(self.world, names, held=list(held), ignore=ignore, hands=self._assumed or None,
-                                touching_hands=hands_touching, max_tilt=max_tilt)
+                                touching_hands=hands_touching, max_tilt=max_tilt, margin=margin)
 
     @contextlib.contextmanager
     def assume(self, names: Sequence[str], q: Sequence[float], holding: Mapping[str, str]) -> Iterator[None]:
@@ -282,8 +273,7 @@ class BehaviorManager:
             return ExecResult(False, 0.0, f"{person} has no hand to take {held} with")
         centre = w.body_pose(held)[0]
         side = min(sorted(reach), key=lambda s: math.dist(reach[s], centre))  # the hand nearer the object
-        if not _extended(w, person, side):
-            w.set_person_hand(person, side, True)
+        w.person_reach_to(person, side, centre, avoid=held)  # the person reaches out for it
         t0 = w.sim_time
         if w.person_take(person, held) is None:
             return ExecResult(False, w.sim_time - t0, f"the person could not take {held}")

@@ -71,6 +71,7 @@ class WorldView:
     extended: Mapping[str, str] = field(default_factory=dict)  # person -> side of the extended hand
     door_angles: Mapping[str, float] = field(default_factory=dict)  # object -> door angle (rad)
     person_reach: Mapping[str, Mapping[str, Vec3]] = field(default_factory=dict)  # person -> side -> held-out hand point
+    person_arc: Mapping[str, Mapping[str, tuple[Vec3, ...]]] = field(default_factory=dict)  # ... and lower along the arm's sweep
 
 
 @dataclass(frozen=True)
@@ -93,6 +94,9 @@ class BehaviorMessage:
     dynamic_objects: tuple[ObjectMsg, ...] = ()
     constraints: tuple[tuple[str, str], ...] = ()  # (key, value) applied to this message
     args: tuple[str, ...] = ()
+    # driving to a person: where their hands go when held out (a handover follows); handing over to a held-out
+    # hand: the points the receiving hand can reach along its arm's sweep, held out first
+    person_reach: tuple[Vec3, ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         """A JSON-friendly summary for traces."""
@@ -109,6 +113,7 @@ class BehaviorMessage:
             "held_object": self.held_object, "static_objects": [o.name for o in self.static_objects],
             "dynamic_objects": [o.name for o in self.dynamic_objects],
             "constraints": [list(c) for c in self.constraints], "args": list(self.args),
+            "person_reach": [list(p) for p in self.person_reach],
         }
 
 
@@ -135,12 +140,18 @@ def _group_for(hand: str | None, dual: bool) -> str:
     return "right_arm" if hand == "right_hand" else "left_arm"
 
 
-def _nearer_reach(world_view: WorldView, person: str) -> Vec3:
-    """The held-out hand point of ``person`` on the side nearer the robot base."""
+def _nearer_side(world_view: WorldView, person: str, held: str = "") -> str:
+    """The side of ``person`` whose held-out hand point is nearer what the robot holds (else the robot base)."""
     bx, by = world_view.base[0], world_view.base[1]
+    if held in world_view.objects:  # a tray held by one handle: the person takes it where its middle is
+        bx, by = world_view.objects[held].pose.xyz[:2]
     sides = world_view.person_reach[person]
-    side = min(sorted(sides), key=lambda s: (sides[s][0] - bx) ** 2 + (sides[s][1] - by) ** 2)
-    return tuple(sides[side])  # type: ignore[return-value]
+    return min(sorted(sides), key=lambda s: (sides[s][0] - bx) ** 2 + (sides[s][1] - by) ** 2)
+
+
+def _nearer_reach(world_view: WorldView, person: str, held: str = "") -> Vec3:
+    """The held-out hand point of ``person`` on the side nearer what the robot holds (else the robot base)."""
+    return tuple(world_view.person_reach[person][_nearer_side(world_view, person, held)])  # type: ignore[return-value]
 
 
 def build_message(
@@ -204,6 +215,7 @@ def build_message(
     if primitive_name.startswith("transfer") and held and target is not None and target.name != held:
         target = objs.get(held, target)  # what is carried is what the hand holds
     goal_object = person
+    reach: tuple[Vec3, ...] = ()
     if goal_name == "person_hand":
         p = person or next(iter(world_view.extended), "")
         goal_object = p
@@ -211,7 +223,8 @@ def build_message(
         if side and p in world_view.person_hands and side in world_view.person_hands[p]:
             goal = Pose6D(tuple(world_view.person_hands[p][side]))  # type: ignore[arg-type]
     elif primitive_name.startswith("transfer") and world_view.person_reach.get(person):
-        goal_name, goal = "person_reach", Pose6D(_nearer_reach(world_view, person))  # where the nearer hand reaches
+        goal_name, goal = "person_reach", Pose6D(_nearer_reach(world_view, person, held))  # where the nearer hand reaches
+        reach = tuple(world_view.person_arc.get(person, {}).get(_nearer_side(world_view, person, held), ()))
     elif person and person in objs:
         goal = objs[person].pose
     elif primitive_name.startswith("transfer") and destination is not None:
@@ -223,6 +236,8 @@ def build_message(
         side = world_view.extended[target.name]
         if side in world_view.person_hands.get(target.name, {}):
             goal_name, goal = "person_hand", Pose6D(tuple(world_view.person_hands[target.name][side]))  # type: ignore[arg-type]
+    if base_move and target is not None and goal_name != "person_hand":
+        reach = tuple(tuple(p) for _, p in sorted(world_view.person_reach.get(target.name, {}).items()))  # type: ignore[misc]
     current = world_view.tools.get(hand or "") if group != "base" else Pose6D((world_view.base[0], world_view.base[1], 0.0), (0.0, 0.0, world_view.base[2]))
     acted = {o.name for o in (target, destination) if o is not None}
     static = tuple(o for n, o in sorted(objs.items()) if o.static and n not in acted)
@@ -244,6 +259,7 @@ def build_message(
         dynamic_objects=dynamic,
         constraints=tuple(applied),
         args=tuple(args),
+        person_reach=reach,
     )
 
 
