@@ -80,3 +80,25 @@ def test_primitives_carry_observable_conditions_only() -> None:
     assert r.name == "relocate_obstacle" and r.delete == ("obstruct(obj_juice,obj_milk)",)
     everything = [a for p in ps for a in (*p.pre, *p.npre, *p.add, *p.delete)]
     assert not any(a.startswith(("baseAt(", "armAt(")) for a in everything)
+
+
+def test_reaching_into_the_fridge_checks_its_door_open_and_nothing_in_front() -> None:
+    ps = {p.name + str(p.args): p for p in prims("kitchen_fridge")}
+    reach = next(p for p in ps.values() if p.name == "approach_arm" and p.args[1] == "obj_milk")
+    assert "opened(obj_fridge)" in reach.pre and "obstruct(obj_juice,obj_milk)" in reach.npre
+    handle = next(p for p in ps.values() if p.name == "approach_arm" and p.args[1] == "obj_fridge")
+    assert "opened(obj_fridge)" not in handle.pre  # the door's own handle is reached with the door shut
+
+
+def test_away_from_the_open_fridge_the_robot_drives_there_and_relocates_with_the_free_hand() -> None:
+    from test_task import problem as fixture
+
+    from planner.task import plan as make_plan
+
+    init, goal, facts = fixture("kitchen_fridge_replan")
+    init = [f for f in init if not f.startswith("inWorkspace")]  # the robot is not at the fridge yet
+    r = make_plan(init, goal, facts)
+    assert r.plan is not None
+    # not open_container on an open door; not "take the juice out, then relocate it with the other hand"
+    assert r.plan.as_strings() == ["move_base(obj_fridge)", "relocate_obstacle(right_hand,obj_juice,obj_milk,obj_fridge)",
+                                   "takeout_object(right_hand,obj_milk,obj_fridge)", "deliver_object(right_hand,obj_milk,obj_human)"]
