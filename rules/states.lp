@@ -85,9 +85,11 @@ opened(C) :- door_angle(C, A), A >= door_open_cdeg.
 closed(C) :- door_angle(C, A), A <= door_closed_cdeg.
 
 % in(O, C): O is inside container C -- seen inside its bounds, or known to be there and not seen.
+% Cups and packagings hold drinks (inCont/2), not things: a tray carried under a milk carton is
+% not "in" the carton even when the tray's centre falls within the carton's bounds.
 in(O, C) :- thing(O), isa(C, container), O != C, centre(O, X, Y, Z),
             aabb(C, X0, Y0, Z0, X1, Y1, Z1), X0 < X, X < X1, Y0 < Y, Y < Y1, Z0 < Z, Z < Z1,
-            not isa(C, cup).
+            not isa(C, cup), not isa(C, packaging).
 in(O, C) :- locatedIn(O, C), not seen(O).
 
 % on(O, S): O stands on S (its bottom just above S's top, its centre over S).

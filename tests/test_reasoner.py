@@ -252,3 +252,15 @@ def test_person_holds_what_is_in_hand(km: KnowledgeManager) -> None:
     # A cup standing on the table next to a hand is not held.
     near = percepts("cup_table") + ["person_hand(obj_human,front,480,-290,790)"]
     assert not any(x.startswith("graspedBy(obj_human") for x in km.infer_states("cup_table", near).states)
+
+
+def test_a_carried_tray_is_not_in_the_carton_on_it(km: KnowledgeManager) -> None:
+    # Carried a little tilted, the tray's bounds reach up to the carton's bottom and the tray's
+    # centre falls within the carton's bounds: the carton still stands on the tray, and nothing is
+    # "in" a packaging (it holds its drink, not things).
+    p = [f for f in percepts("kitchen_fridge") if not f.startswith(("pose(obj_tray", "rpose(obj_tray", "aabb(obj_tray",
+                                                                     "pose(obj_milk", "rpose(obj_milk", "aabb(obj_milk"))]
+    p += ["aabb(obj_tray,-1050,250,1000,-750,650,1045)", "aabb(obj_milk,-935,415,1020,-865,485,1220)"]
+    s = set(km.infer_states("kitchen_fridge", p).states)
+    assert "belowOf(obj_tray,obj_milk)" in s
+    assert not any(a.startswith("in(obj_tray,") for a in s)
