@@ -7,6 +7,7 @@ atoms of the rule file, which this module grounds and copies into frozen datacla
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -71,42 +72,37 @@ def session(files: Sequence[Path], args: Sequence[str] = ()) -> Session:
     return s
 
 
-class _Signatures(ast.Transformer):
-    """Collects ``name/arity`` of every atom a program mentions."""
-
-    def __init__(self) -> None:
-        self.found: set[tuple[str, int]] = set()
-
-    def visit_SymbolicAtom(self, node: ast.AST) -> ast.AST:  # noqa: N802 (clingo's visitor naming)
-        t = node.symbol
-        if t.ast_type == ast.ASTType.Function:
-            self.found.add((t.name, len(t.arguments)))
-        return node
+_STRING = re.compile(r'"(?:[^"\\]|\\.)*"')
+_NAME = re.compile(r"(?<![A-Za-z0-9_'])_*[a-z][A-Za-z0-9_']*")
+_NAMES: dict[tuple[str, ...], frozenset[str]] = {}
 
 
-_SIGS: dict[tuple[str, ...], frozenset[tuple[str, int]]] = {}
+def predicate_names(files: Sequence[Path]) -> frozenset[str]:
+    """Every lowercase name the (parsed, cached) ``files`` use: a superset of their predicate names.
 
-
-def signatures(files: Sequence[Path]) -> frozenset[tuple[str, int]]:
-    """The atom signatures the (parsed, cached) ``files`` mention."""
+    Read from the printed syntax trees (no comments; strings dropped), which is a regular
+    expression over a few kilobytes instead of a Python walk over thousands of AST nodes (that
+    walk cost 0.2-0.4 s a process).  Function and constant names come along; they only let a few
+    facts through that no rule reads, which changes nothing.
+    """
     key = tuple(f"{f}:{f.stat().st_mtime if f.is_file() else -1}" for f in files)
-    if key not in _SIGS:
+    if key not in _NAMES:
         session(files)  # fills the parse cache (or raises RuleError)
-        v = _Signatures()
+        found: set[str] = set()
         for f in files:
             for stm in _PARSED.get((str(f), f.stat().st_mtime), []):
-                v(stm)
-        _SIGS[key] = frozenset(v.found)
-    return _SIGS[key]
+                found.update(_NAME.findall(_STRING.sub("", str(stm))))
+        _NAMES[key] = frozenset(found)
+    return _NAMES[key]
 
 
-_NAMES: dict[frozenset[tuple[str, int]], frozenset[str]] = {}
+def preload_library(rules: str | Path | None = None) -> None:
+    """Parse the library with the planning and the decoding encodings and index their names.
 
-
-def _names(sigs: frozenset[tuple[str, int]]) -> frozenset[str]:
-    if sigs not in _NAMES:
-        _NAMES[sigs] = frozenset(n for n, _ in sigs)
-    return _NAMES[sigs]
+    :raises RuleError: a file is missing or does not parse (``file:line:col``)
+    """
+    predicate_names([rule_file(ACTIONS_FILE, rules), rule_file(PLANNING_FILE, rules)])
+    predicate_names([rule_file(ACTIONS_FILE, rules), rule_file(DECOMPOSE_FILE, rules)])
 
 
 def add_problem(s: Session, files: Sequence[Path], init: Sequence[str], goal: Sequence[str], facts: Sequence[str]) -> None:
@@ -116,7 +112,7 @@ def add_problem(s: Session, files: Sequence[Path], init: Sequence[str], goal: Se
     predicates no rule reads (the ontology's labels, boxes, ...) are left out, as they change
     nothing.
     """
-    wanted = _names(signatures(files))
+    wanted = predicate_names(files)
     lines = [f"init({a})." for a in init] + [f"goal({g})." for g in goal]
     for f in facts:
         f = f.strip().rstrip(".")

@@ -17,6 +17,17 @@ from planner.types import PrimitiveStep, TaskPlan
 
 _DEPTH_UNIT = (1000000, 10000, 100, 1)  # the position of a node at depth d is a multiple of unit d
 
+# What this module reads from the answer (the rest of the model -- thousands of library atoms --
+# is not copied out: reading every symbol through clingo's Python API cost ~50 ms a plan).
+_SHOW = """
+#show prim/4.  #show pcon/4.  #show node/4.
+#show schema/2.  #show param/3.  #show behavior/2.  #show plannable/1.  #show observable/1.
+#show pre(A, F)  : pre(A, F),  prim(_, _, A, _).
+#show npre(A, F) : npre(A, F), prim(_, _, A, _).
+#show add(A, F)  : add(A, F),  prim(_, _, A, _).
+#show del(A, F)  : del(A, F),  prim(_, _, A, _).
+"""
+
 
 def decompose(
     plan: TaskPlan, bound_constraints: Iterable[str] = (), rules: str | Path | None = None
@@ -35,8 +46,9 @@ def decompose(
     add_problem(s, files, plan.init, plan.goal, [
         *plan.facts, *(f"step({st.index},{st.action})" for st in plan.steps), *bound_constraints,
     ])
+    s.add(_SHOW)
     s.ground()
-    syms = s.solve_or_raise(shown=False).symbols
+    syms = s.solve_or_raise(shown=True).symbols
     schemas = read_schemas(syms)
     prims: dict[tuple[int, int], tuple[str, str]] = {}
     cons: dict[tuple[int, int], list[tuple[str, str]]] = {}

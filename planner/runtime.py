@@ -11,6 +11,7 @@ in the same process does not reload the ontology; each run builds its own PyBull
 
 from __future__ import annotations
 
+import contextlib
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -106,9 +107,18 @@ class KnowledgePort:
 
     def __init__(self, km: Any, command: str, scene: str, context: Sequence[str]) -> None:
         self.km, self.command, self.scene, self.context = km, command, scene, list(context)
+        self._last: tuple[frozenset[str], Any] | None = None
 
     def infer(self, percepts: Sequence[str]) -> Beliefs:
+        # The machine infers after an action (CheckEffect) and again before the next one
+        # (CheckPrecondition); when perception reads the same world, the answer is the same.
+        t0 = time.perf_counter()
+        key = frozenset(percepts)
+        if self._last is not None and self._last[0] == key:
+            inf = self._last[1]
+            return Beliefs(inf.states, inf.goal, inf.constraints, time.perf_counter() - t0, inf)
         inf = self.km.infer(self.command, self.scene, percepts, self.context)
+        self._last = (key, inf)
         return Beliefs(inf.states, inf.goal, inf.constraints, inf.timings.get("knowledge_reasoning", 0.0), inf)
 
     def bind(self, beliefs: Beliefs, plan: TaskPlanResult) -> Sequence[str]:
@@ -120,10 +130,15 @@ class PlannerPort:
     """The task planner and DecodePlan."""
 
     def __init__(self, rules: str | None) -> None:
+        from planner.actions import preload_library
         from planner.task import TaskPlanner
 
         self.rules = rules
         self.planner = TaskPlanner(rules)
+        # Read the action library once, before the first request (like the ontology's load, it is
+        # not part of a plan's time); a library that does not parse is reported by the first plan.
+        with contextlib.suppress(StampError):
+            preload_library(rules)
 
     def plan(self, beliefs: Beliefs) -> TaskPlanResult:
         inf = beliefs.raw
@@ -221,6 +236,7 @@ def _outcome(command: str, options: RunOptions, rec: Any) -> dict[str, Any]:
         "failure": rec.failure,
         "message": rec.failure or "",
         "timings": dict(rec.timings),
+        "calls": dict(rec.calls),  # how many times each module ran (timings are the sums)
         "metrics": dict(rec.metrics),
     }
 

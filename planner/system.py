@@ -174,6 +174,7 @@ class RunRecord:
     replans: list[dict[str, Any]] = field(default_factory=list)
     attempts: list[dict[str, Any]] = field(default_factory=list)  # every plan made: compound + primitive atoms
     feedback: list[str] = field(default_factory=list)  # failed/4 and failure_reason/2 atoms, in order
+    calls: dict[str, int] = field(default_factory=lambda: {"knowledge_reasoning": 0, "task_planning": 0, "motion_planning": 0})
 
 
 # The stages a primitive can fail in (the second argument of failed/4).
@@ -269,6 +270,7 @@ class SystemManager:
         percepts = self.robot.perceive()
         beliefs = self.knowledge.infer(percepts)
         rec.timings["knowledge_reasoning"] += beliefs.seconds
+        rec.calls["knowledge_reasoning"] += 1
         return beliefs
 
     # -- the machine ---------------------------------------------------------------------------
@@ -324,6 +326,7 @@ class SystemManager:
             beliefs = replace(beliefs, feedback=tuple(rec.feedback))
             plan = self.planner.plan(beliefs)
             rec.timings["task_planning"] += plan.seconds
+            rec.calls["task_planning"] += 1
             if not plan.ok:
                 if not self._retry(rec, t0, f"no task plan: {plan.reason}"):
                     rec.status = "no_plan"
@@ -335,7 +338,9 @@ class SystemManager:
             bound = tuple(self.knowledge.bind(beliefs, plan))
             rec.bound = bound
             self._go(rec, TaskState.DECODE_PLAN, t0, f"{len(bound)} constraint(s) bound")
+            t_dec = time.perf_counter()
             primitives = list(self.planner.decode(beliefs, plan, bound))
+            rec.timings["task_planning"] += time.perf_counter() - t_dec  # DecodePlan is the task planner's too
             rec.attempts.append({"compound": list(plan.compound), "primitives": [p.atom for p in primitives]})
             if primitives or not rec.primitive_plan:  # keep the last plan that had actions to show
                 rec.primitive_plan = primitives
@@ -360,6 +365,7 @@ class SystemManager:
             self._go(rec, TaskState.CHECK_PRECONDITION, t0)
             beliefs = self.knowledge.infer(percepts)
             rec.timings["knowledge_reasoning"] += beliefs.seconds
+            rec.calls["knowledge_reasoning"] += 1
             now = set(beliefs.states)
             unmet = _missing(now, self._observable(action.pre)) + _present(now, self._observable(action.pre_not))
             if unmet:
@@ -368,6 +374,7 @@ class SystemManager:
             self._go(rec, TaskState.GET_MOTION, t0)
             motion = self.robot.plan_motion(action, values)
             rec.timings["motion_planning"] += motion.seconds
+            rec.calls["motion_planning"] += 1
             if not motion.ok:
                 return self._again(rec, t0, f"no motion for {action.atom}: {motion.reason}", action, motion.reason,
                                    beliefs.states)
