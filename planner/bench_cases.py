@@ -35,6 +35,7 @@ PAPER = {
 }
 MODULES = ("knowledge_reasoning", "task_planning", "motion_planning", "robot_movement", "total")
 TARGETS = {"knowledge_reasoning": 0.010, "task_planning": 0.020, "motion_planning": 1.0}
+PER_CALL = ("knowledge_reasoning", "task_planning", "motion_planning")
 TOGETHER_TARGET_S = 60.0  # issue 6: the eight cases together, headless, on this machine
 
 
@@ -73,7 +74,8 @@ def _trial(case: int, seed: int, randomize: float, kb: str | None, rules: str | 
     except StampError as exc:  # an error is a failed trial, recorded with its reason
         return {"case": case, "seed": seed, "success": False, "failure": str(exc), "timings": {}}
     return {"case": case, "seed": seed, "success": bool(out["success"]), "failure": out.get("failure"),
-            "timings": out["timings"], "retries": out["retries"], "metrics": out.get("metrics", {})}
+            "timings": out["timings"], "calls": out.get("calls", {}), "retries": out["retries"],
+            "metrics": out.get("metrics", {})}
 
 
 def _summary(case: int, trials: list[dict[str, Any]]) -> dict[str, Any]:
@@ -84,6 +86,11 @@ def _summary(case: int, trials: list[dict[str, Any]]) -> dict[str, Any]:
         row[f"{m}_s"] = statistics.median(values) if values else None
         row[f"{m}_mean_s"] = statistics.fmean(values) if values else None
     row["median_s"] = row["total_s"]
+    for m in PER_CALL:  # one call's time (a run sums many: an inference before and after each action)
+        values = [t["timings"][m] / t["calls"][m] for t in trials if t.get("calls", {}).get(m)]
+        row[f"{m}_per_call_s"] = statistics.median(values) if values else None
+        counts = [t["calls"][m] for t in trials if t.get("calls", {}).get(m)]
+        row[f"{m}_calls"] = statistics.median(counts) if counts else None
     row["failures"] = sorted({t["failure"] for t in trials if not t["success"] and t.get("failure")})[:5]
     return row
 
@@ -105,6 +112,19 @@ def table_markdown(rows: Iterable[dict[str, Any]]) -> str:
             f" | {_fmt(r['robot_movement_s'])} ({p[4]:.2f} s) | {_fmt(r['total_s'])} ({p[5]:.2f} s) |"
         )
     return "\n".join(lines) + "\n\nMedians over the trials; the paper's figures (CoppeliaSim, means of 50 trials) in brackets.\n"
+
+
+def per_call_markdown(rows: Iterable[dict[str, Any]]) -> str:
+    """Each module's time per call (median over trials of a run's sum / its calls) and calls per run."""
+    lines = ["| case | reasoning per call (calls) | task planning per call (calls) | motion planning per call (calls) |",
+             "|---|---|---|---|"]
+    for r in rows:
+        cells = []
+        for m in PER_CALL:
+            v, n = r.get(f"{m}_per_call_s"), r.get(f"{m}_calls")
+            cells.append("-" if v is None else f"{v * 1000:.1f} ms ({n:g})")
+        lines.append(f"| {r['case']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
 
 
 def target_lines(rows: Iterable[dict[str, Any]]) -> list[str]:
@@ -172,7 +192,7 @@ def bench_cases(args: argparse.Namespace) -> int:
         bar.close()
     rows = [_summary(c, sorted(results[c], key=lambda t: t["seed"])) for c in cases]
     wall = time.perf_counter() - t0
-    md = table_markdown(rows)
+    md = table_markdown(rows) + "\n" + per_call_markdown(rows)
     print(md)
     for line in target_lines(rows):
         print(line)

@@ -62,3 +62,14 @@ def test_table_puts_the_paper_beside_ours() -> None:
     assert "100% (86%)" in line  # ours (paper)
     assert "(9.06 s)" in line  # the paper's motion planning for case 3
     assert "0.40 s" in line
+
+
+def test_per_call_figures() -> None:
+    from planner.bench_cases import per_call_markdown
+
+    t = _trial(0, True, 0.040, 0.6)
+    t["calls"] = {"knowledge_reasoning": 8, "task_planning": 2, "motion_planning": 3}
+    row = _summary(1, [t])
+    assert row["knowledge_reasoning_per_call_s"] == pytest.approx(0.005)
+    assert row["motion_planning_per_call_s"] == pytest.approx(0.2)
+    assert "| 1 | 5.0 ms (8) | 2.0 ms (2) | 200.0 ms (3) |" in per_call_markdown([row])
