@@ -1,40 +1,55 @@
 """The PourObject behavior: bring the held drink's spout over the target's opening and tilt it there.
 
-The pour is a rotation about a horizontal axis through the spout's lip, the lip held just above
-the target's contain box (a little short of its centre: the stream runs forward). The tilt starts
-from a pre-pour pose already tipped by :data:`PRE_TILT` (what a carried drink may lean anyway), so
-the held container hangs beside the target rather than high above it: the lip only needs the
-clearance that keeps the container's body off the target's rim (:func:`clearance`), which lets the
-arm pour low and close to the cup. Candidates vary the pour direction (a turn about the vertical),
-the lip height and whether the waist helps; the first one whose IK chain is continuous, collision
-free, ends with the lip over the opening and is reachable by OMPL from the lifted pose is taken.
+The pour is a rotation about a horizontal axis through the spout's lip, the lip held above the
+target's contain box a little short of its centre (at full tilt the drink leaves the opening just
+behind the lip). The tilt starts from a pre-pour pose already tipped by :data:`PRE_TILT` (what a
+carried drink may lean anyway), so the held container hangs beside the target rather than high
+above it: the lip only needs the clearance that keeps the container's body off the target's rim
+(:func:`clearance`). The hand is wider than the body it holds, so each step of the tilt is checked
+for collisions as it is made; a step that touches the target is lifted a little (the lip comes
+down again on the next steps), up to a bound, and never while the drink runs out.
+
+Candidate pour poses vary the pour direction (a turn about the vertical: from which side of the
+target the drink comes), the lip height and whether the waist helps; the most natural comes first
+(the spout turned to face the target from where the hand holds it, the arm alone). The first one
+whose tilt is continuous, collision free and keeps the lip over the opening, and which OMPL reaches
+from the lifted pose, is taken.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import replace
-from typing import Sequence
+from dataclasses import dataclass, replace
+from typing import Any, Sequence
 
 import numpy as np
 
-from planner.motion.arm import ARM_SPEED, LIFT_M, SLOW, _pose_chain, _pose_of, arm_joints, lift
-from planner.motion.geometry import matrix_from_quat, matrix_from_rpy, rot_axis, rot_z, wrap_angle, yaw_of
+from planner.motion.arm import ARM_SPEED, LIFT_M, SLOW, _pose_of, arm_joints, lift
+from planner.motion.geometry import lerp, matrix_from_quat, matrix_from_rpy, rot_axis, rot_z, wrap_angle, yaw_of
 from planner.motion.message import BehaviorMessage, ObjectMsg
 from planner.motion.ompl_backend import PlanOptions
-from planner.motion.plan_util import GOAL_COLLISION, NO_IK, NOT_HELD, Ctx, MotionResult, Recorder, Step, check_segments, plan_path, timed
+from planner.motion.plan_util import GOAL_COLLISION, NO_IK, NOT_HELD, Ctx, MotionResult, Recorder, Step, plan_path, timed
 from sim.types import WAIST_JOINTS
 
 POUR_TILT = math.radians(120.0)
 PRE_TILT = math.radians(20.0)  # the pre-pour lean, inside the carrying limit below
 CARRY_TILT = math.radians(30.0)  # a container with a drink in it stays this upright on its way
-POUR_BACK = 0.035  # the lip stays this far short of the opening's centre (over its near half): the stream runs forward
+POUR_BACK = 0.012  # the lip this far short of the opening's centre: the drink leaves from just behind it
 RIM_MARGIN = 0.015  # the container's body keeps this far off the target's rim
 POUR_TILT_S = 4.0  # tilt slowly and evenly: the drink runs out gradually and lands in the target
+FLOW_SLOW = 3.0  # the tilt runs this many times slower while the drink runs out
 POUR_WAIT_S = 2.0  # let the drink run out before tilting back
-LIP_HEIGHTS = (0.02, 0.035, 0.05)  # the lip above the opening once the body is clear of the rim
+LIP_HEIGHTS = (0.02, 0.045)  # the lip above the opening once the body is clear of the rim
 TURNS_DEG = (0, 25, -25, 50, -50, 80, -80)
-TILT_STEPS = 16
+SKEWS_DEG = (0, 30, -30)  # the tip direction turned from the spout: a wrist roll in the tilt
+TILT_STEPS = 8  # IK waypoints of the tilt (12.5 degrees apart); the joint path between them is checked finely
+RAISE_M = 0.015  # a tilt step that touches something is tried this much higher, ...
+MAX_RAISE_M = 0.06  # ... up to this much
+FLOW_TILT = math.radians(85.0)  # from this tilt on the drink may run out: lip over the opening, not raised
+FLOW_RAISE_M = 0.015  # the most a step may be raised once the drink runs
+OTHER_HAND = {"left_hand": "right_hand", "right_hand": "left_hand"}
+JUMP_RAD = 0.6  # a larger joint change between two tilt steps is a branch flip, not a tilt
+CHECK_RAD = 0.02  # joint spacing of the collision checks along the tilt
 
 
 def clearance(theta: float, height: float, reach: float) -> float:
@@ -60,6 +75,81 @@ def _lip_point(src: ObjectMsg) -> np.ndarray:
     return np.array([*src.pose.xyz[:2], src.box[1][2]])
 
 
+@dataclass(frozen=True)
+class TiltGeometry:
+    """The held drink and its target, as the tilt needs them (world frame).
+
+    :param op: the object's origin; :param r_obj: its orientation stood upright;
+    :param lip_o: the lip in the object's frame; :param rel_p, rel_r: the tool pose in that frame;
+    :param spout: unit horizontal direction from the object's axis to its lip (the pour direction);
+    :param top: centre of the target's opening; :param reach: how far behind the lip its rim lies.
+    """
+
+    op: np.ndarray
+    r_obj: np.ndarray
+    lip_o: np.ndarray
+    rel_p: np.ndarray
+    rel_r: np.ndarray
+    spout: np.ndarray
+    height: float
+    top: np.ndarray
+    reach: float
+
+    @staticmethod
+    def of(src: ObjectMsg, lip_w: np.ndarray, top: np.ndarray, reach: float, tool: tuple) -> "TiltGeometry":
+        """From the held object's message, its lip and the tool pose (all at the same moment).
+
+        A drink may hang a little tipped in the hand; the tilt is measured from upright, so the
+        object is first stood upright (the smallest rotation that does it) and its spout direction
+        taken there: from its base the top of a tipped carton is off to one side by as much as
+        its spout is.
+        """
+        op = np.asarray(src.pose.xyz, float)
+        r_obj = matrix_from_rpy(src.pose.rpy)
+        up = r_obj[:, 2]
+        tip = math.acos(max(-1.0, min(1.0, float(up[2]))))
+        if tip > 1e-6:
+            r_obj = rot_axis(np.cross(up, [0.0, 0.0, 1.0]), tip) @ r_obj
+        lip_o = matrix_from_rpy(src.pose.rpy).T @ (lip_w - op)
+        d = r_obj @ np.array([lip_o[0], lip_o[1], 0.0])  # horizontal: r_obj's z is vertical now
+        if np.linalg.norm(d) < 1e-3:  # no spout: pour over its rim towards the target
+            d = np.asarray(top, float) - op
+            d[2] = 0.0
+        r_msg = matrix_from_rpy(src.pose.rpy)
+        return TiltGeometry(op, r_obj, lip_o, r_msg.T @ (np.asarray(tool[0]) - op), r_msg.T @ matrix_from_quat(tool[1]),
+                            d / np.linalg.norm(d), src.box[1][2] - src.box[0][2], np.asarray(top, float), reach)
+
+    def pour_dir(self, turn: float) -> np.ndarray:
+        """The horizontal direction the drink pours in once the object turns by ``turn``."""
+        return rot_z(turn) @ self.spout
+
+    def tool_at(self, turn: float, theta: float, lip: float, skew: float = 0.0) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """Tool pose with the object turned by ``turn``, tipped by ``theta`` about its lip, the lip ``lip``
+        above the opening plus the body's :func:`clearance`.
+
+        ``skew`` turns the direction it tips in away from its spout: the wrist then rolls as much as
+        it pitches (an arm that holds a carton from behind cannot pitch it far), and the drink leaves
+        by the spout's corner.
+        """
+        d_t = rot_z(skew) @ self.pour_dir(turn)
+        axis = np.cross([0.0, 0.0, 1.0], d_t)
+        r_k = rot_axis(axis, theta) @ rot_z(turn) @ self.r_obj
+        lip_k = self.top - d_t * POUR_BACK + np.array([0.0, 0.0, lip + clearance(theta, self.height, self.reach)])
+        o_k = lip_k - r_k @ self.lip_o
+        return _pose_of(r_k @ self.rel_r, o_k + r_k @ self.rel_p)
+
+
+def tilts(n: int = TILT_STEPS) -> list[float]:
+    """The tilt angles of the pour's waypoints, from :data:`PRE_TILT` to :data:`POUR_TILT`."""
+    return [PRE_TILT + (POUR_TILT - PRE_TILT) * k / n for k in range(n + 1)]
+
+
+def flow_weights(angles: Sequence[float]) -> list[float]:
+    """Segment weights of a tilt through ``angles``: slower once the drink runs, so it leaves the spout
+    gently (a fast stream overshoots the target's far rim)."""
+    return [FLOW_SLOW if b > FLOW_TILT + 1e-9 else 1.0 for b in angles[1:]]
+
+
 def pour_frames(src: ObjectMsg, lip_w: np.ndarray, top: np.ndarray, reach: float, turn: float, lip: float, tool: tuple,
                 n: int = TILT_STEPS) -> list[tuple[tuple[float, ...], tuple[float, ...]]]:
     """Tool poses tilting ``src`` about its lip from :data:`PRE_TILT` to :data:`POUR_TILT` over ``top``.
@@ -67,38 +157,21 @@ def pour_frames(src: ObjectMsg, lip_w: np.ndarray, top: np.ndarray, reach: float
     The object first turns by ``turn`` about the vertical, then tips about the horizontal axis that
     lowers its lip side; ``reach`` is how far behind the lip the target's rim lies.
     """
-    op = np.asarray(src.pose.xyz)
-    r_obj = matrix_from_rpy(src.pose.rpy)
-    lip_o = r_obj.T @ (lip_w - op)  # the lip in the object frame
-    d = lip_w - op
-    d[2] = 0.0
-    if np.linalg.norm(d) < 1e-3:  # no spout: pour over its rim towards the target
-        d = top - op
-        d[2] = 0.0
-    d /= np.linalg.norm(d)
-    rz = rot_z(turn)
-    d_t = rz @ d
-    axis = np.cross([0.0, 0.0, 1.0], d_t)
-    m_tool = matrix_from_quat(tool[1])
-    rel_p = r_obj.T @ (np.asarray(tool[0]) - op)
-    rel_r = r_obj.T @ m_tool
-    height = src.box[1][2] - src.box[0][2]
-    pour_point = top - d_t * POUR_BACK + np.array([0.0, 0.0, lip])
-    out = []
-    for k in range(n + 1):
-        th = PRE_TILT + (POUR_TILT - PRE_TILT) * k / n
-        r_k = rot_axis(axis, th) @ rz @ r_obj
-        lip_k = pour_point + np.array([0.0, 0.0, clearance(th, height, reach)])
-        o_k = lip_k - r_k @ lip_o
-        out.append(_pose_of(r_k @ rel_r, o_k + r_k @ rel_p))
-    return out
+    geo = TiltGeometry.of(src, lip_w, top, reach, tool)
+    return [geo.tool_at(turn, th, lip) for th in tilts(n)]
 
 
-def steady(names: Sequence[str], path: Sequence[Sequence[float]], seconds: float):
-    """A trajectory through ``path`` at an even pace over ``seconds``: a pour must not stop and start."""
+def steady(names: Sequence[str], path: Sequence[Sequence[float]], seconds: float, weights: Sequence[float] | None = None):
+    """A trajectory through ``path`` at an even pace over ``seconds``: a pour must not stop and start.
+
+    ``weights`` (one per segment) slow some segments down: each takes time in proportion to its
+    joint change times its weight.
+    """
     from sim.types import JointTrajectory
 
     lengths = [max(abs(a - b) for a, b in zip(p, q)) for p, q in zip(path, path[1:])]
+    if weights is not None:
+        lengths = [dl * wt for dl, wt in zip(lengths, weights)]
     total = sum(lengths) or 1.0
     times = [0.0]
     for dl in lengths:
@@ -106,15 +179,126 @@ def steady(names: Sequence[str], path: Sequence[Sequence[float]], seconds: float
     return JointTrajectory(tuple(names), tuple(times), tuple(tuple(q) for q in path))
 
 
-def _lip_over(ctx: Ctx, hand: str, held: str, names: Sequence[str], q: Sequence[float], lip_o: np.ndarray,
-              top: np.ndarray, half: float) -> bool:
-    """Whether, at ``q``, the lip (in the object frame ``lip_o``) is over the opening and above it.
+def _free_segment(valid: Any, a: Sequence[float], b: Sequence[float]) -> bool:
+    """``valid`` along the straight joint segment a -> b (b included, a not), every :data:`CHECK_RAD`.
 
-    IK answers are good to 1 cm; that is enough to put the lip over the rim instead of the opening.
+    No saved state here (PyBullet's saveState costs ~10 ms with a drink's particles in the world):
+    the caller puts the robot back with ``valid.set``.
     """
-    p, o = ctx.object_pose_at(held, hand, names, q)
-    lip = np.asarray(p) + matrix_from_quat(o) @ lip_o
-    return bool(np.linalg.norm(lip[:2] - top[:2]) <= half and lip[2] > top[2])
+    n = max(1, int(math.ceil(max(abs(x - y) for x, y in zip(a, b)) / CHECK_RAD)))
+    return all(valid(lerp(a, b, k / n)) for k in range(1, n + 1))
+
+
+@dataclass(frozen=True)
+class _Group:
+    """The joints one candidate moves: the pouring arm (and the waist), and with the waist the other
+    arm too, which keeps its hand where it is while the body leans (it would swing into what is
+    on the table)."""
+
+    names: tuple[str, ...]
+    start: tuple[float, ...]  # after the lift
+    now: tuple[float, ...]  # as the robot stands now
+    valid: Any
+    n_main: int  # how many of ``names`` the pouring hand's IK solves (waist and arm)
+    other: str = ""  # the other hand, kept in place
+    other_pose: tuple = ()
+
+
+@dataclass
+class _Search:
+    """One pour search: the geometry, the hand and the joint groups with their validity functions."""
+
+    ctx: Ctx
+    hand: str
+    held: str
+    geo: TiltGeometry
+    half: float  # half the opening's width
+    q_up: tuple[float, ...]  # the arm after the lift
+    groups: dict[bool, _Group]
+
+    def group(self, waist: bool) -> _Group:
+        if waist not in self.groups:
+            main = arm_joints(self.hand, waist)
+            start = (self.ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(self.q_up)
+            other = OTHER_HAND[self.hand] if waist else ""
+            names = main + (arm_joints(other) if other else ())
+            now = self.ctx.joint_positions(names)
+            start += now[len(main):]
+            pose = self.ctx.tool_pose(other) if other else ()
+            self.groups[waist] = _Group(names, start, now, self.ctx.validity(names, held=[self.held]), len(main), other, pose)
+        return self.groups[waist]
+
+    def solve(self, g: _Group, pose: tuple, prev: tuple[float, ...], quick: bool, waist: bool) -> tuple[float, ...] | None:
+        """The group's joints putting the tool at ``pose`` near ``prev`` (the other hand where it was), or None."""
+        q = self.ctx.ik(self.hand, pose[0], pose[1], seeds=[prev[:g.n_main]], use_waist=waist, quick=quick)
+        if q is None or not g.other:
+            return q
+        rest = prev[g.n_main:]
+        g.valid.set(tuple(q) + tuple(rest))  # the waist where it will be: the other arm's IK starts from there
+        qo = self.ctx.ik(g.other, g.other_pose[0], g.other_pose[1], seeds=[rest], quick=True)
+        return tuple(q) + tuple(qo if qo is not None else rest)
+
+    def lip_at(self, names: Sequence[str], q: Sequence[float]) -> np.ndarray:
+        p, o = self.ctx.object_pose_at(self.held, self.hand, names, q)
+        return np.asarray(p) + matrix_from_quat(o) @ self.geo.lip_o
+
+    def flowing_ok(self, names: Sequence[str], q: Sequence[float]) -> bool:
+        """While the drink runs: the lip over the opening's inner part and above it.
+
+        IK answers are good to 1 cm; that is enough to put the stream on the rim instead of in the cup.
+        """
+        lip = self.lip_at(names, q)
+        return bool(np.linalg.norm(lip[:2] - self.geo.top[:2]) <= self.half - 0.008 and lip[2] > self.geo.top[2])
+
+    def step(self, g: _Group, turn: float, th0: float, th: float, lip: float, prev: tuple[float, ...] | None,
+             waist: bool, skew: float = 0.0) -> tuple[list[tuple[float, ...]] | None, bool]:
+        """Waypoints from ``prev`` (tilted ``th0``) to tilt ``th`` with the lip ``lip`` up: (configs, reachable).
+
+        A joint segment that touches something while both its ends are free gets a middle waypoint
+        (joint interpolation strays from the arc about the lip); ``None`` with ``reachable`` True
+        means collision, with False no IK (or a branch flip).
+        """
+        q = self.solve(g, self.geo.tool_at(turn, th, lip, skew), prev or g.start, prev is not None, waist)
+        if q is None or (prev is not None and max(abs(a - b) for a, b in zip(q, prev)) > JUMP_RAD):
+            return None, False
+        if not g.valid(q):
+            return None, True
+        if prev is None or _free_segment(g.valid, prev, q):
+            return [q], True
+        mid = self.solve(g, self.geo.tool_at(turn, 0.5 * (th0 + th), lip, skew), prev, True, waist)
+        if mid is not None and g.valid(mid) and _free_segment(g.valid, prev, mid) and _free_segment(g.valid, mid, q):
+            return [mid, q], True
+        return None, True
+
+    def tilt(self, turn: float, lip: float, waist: bool, skew: float = 0.0) -> tuple[list[tuple[float, ...]] | None, list[float], str]:
+        """The joint waypoints of the whole tilt for one candidate and their tilts, checked step by step,
+        or (None, [], reason)."""
+        g = self.group(waist)
+        path: list[tuple[float, ...]] = []
+        angles: list[float] = []
+        raise_m = 0.0
+        th0 = PRE_TILT
+        try:
+            for th in tilts():
+                flowing = th >= FLOW_TILT - 1e-9
+                while True:
+                    got, reachable = self.step(g, turn, th0, th, lip + raise_m, path[-1] if path else None, waist, skew)
+                    if got is not None:
+                        break
+                    if not reachable:
+                        return None, [], NO_IK
+                    raise_m += RAISE_M
+                    if raise_m > (FLOW_RAISE_M if flowing else MAX_RAISE_M) + 1e-9:
+                        return None, [], GOAL_COLLISION
+                if flowing and not self.flowing_ok(g.names, got[-1]):
+                    return None, [], NO_IK
+                path.extend(got)
+                angles.extend([0.5 * (th0 + th), th][-len(got):])
+                th0 = th
+                raise_m = max(0.0, raise_m - RAISE_M)  # come down again as the body clears the rim
+            return path, angles, ""
+        finally:
+            g.valid.set(g.now)  # the robot and the held drink back where they are
 
 
 def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
@@ -138,46 +322,41 @@ def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: boo
     lifted = lift(ctx, rec, msg, hand, names, held)
     if lifted is None:
         return rec.fail("cannot lift the object off its support")
-    q_up = lifted[-1]
+    q_up = tuple(lifted[-1])
     with ctx.assume(names, q_up, {}):
         tool = ctx.tool_pose(hand)
     src_up = replace(src, pose=replace(src.pose, xyz=(src.pose.xyz[0], src.pose.xyz[1], src.pose.xyz[2] + LIFT_M)))
-    lip_up = lip_w + np.array([0.0, 0.0, LIFT_M])
-    lip_o = matrix_from_rpy(src.pose.rpy).T @ (lip_w - np.asarray(src.pose.xyz))
-    d = lip_w[:2] - np.asarray(src.pose.xyz[:2])
+    geo = TiltGeometry.of(src_up, lip_w + np.array([0.0, 0.0, LIFT_M]), top, reach, tool)
+    search = _Search(ctx, hand, held, geo, half, q_up, {})
     # most natural first: the spout turned to face the target from where the hand holds the drink
-    prefer = wrap_angle(yaw_of(top[:2] - np.asarray(tool[0][:2])) - (yaw_of(d) if np.linalg.norm(d) > 1e-3 else 0.0))
+    prefer = wrap_angle(yaw_of(top[:2] - np.asarray(tool[0][:2])) - yaw_of(geo.spout))
     turns = [prefer + math.radians(t) for t in TURNS_DEG]
     if baseline:
         turns.sort()
     reason = NO_IK
     lift_step = timed(ctx, names, lifted, ctx.velocity(names), slow=SLOW)
     tilt_now = math.acos(max(-1.0, min(1.0, math.cos(src.pose.rpy[0]) * math.cos(src.pose.rpy[1]))))
-    for turn in turns:
+    cands = [(turn, math.radians(skew), waist) for turn in turns for skew in SKEWS_DEG for waist in (False, True)]
+    for turn, skew, waist in cands:  # the waist adds the reach a pour over the target may need
         for lip in LIP_HEIGHTS:
-            for waist in (False, True):  # the waist adds the reach a pour over the target may need
-                jn = arm_joints(hand, waist)
-                start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
-                rec.candidates += 1
-                tools = pour_frames(src_up, lip_up, top, reach, turn, lip, tool)
-                q0 = ctx.ik(hand, tools[0][0], tools[0][1], seeds=[start], use_waist=waist)
-                if q0 is None:
-                    continue
-                tilt = _pose_chain(ctx, hand, jn, q0, tools[1:], use_waist=waist)
-                if tilt is None or not _lip_over(ctx, hand, held, jn, tilt[-1], lip_o, top, POUR_BACK + 0.01):
-                    continue
-                if not check_segments(ctx.validity(jn, held=[held]), tilt, step=0.02):
-                    reason = GOAL_COLLISION
-                    continue
-                res = plan_path(ctx, rec, jn, ctx.validity(jn, held=[held], max_tilt=tilt_now + CARRY_TILT),
-                                start, [q0], len(rec.queries))
-                if not res.ok:
-                    reason = res.reason
-                    continue
-                vel = ctx.velocity(jn)
-                steps = [lift_step, timed(ctx, jn, res.path, vel, slow=ARM_SPEED),
-                         Step("move", steady(jn, tilt, POUR_TILT_S)), Step("wait", seconds=POUR_WAIT_S),
-                         timed(ctx, jn, list(reversed(tilt)), vel, slow=SLOW)]
-                return rec.done(steps, pour_point=tuple(float(v) for v in top), into=dest.name, turn=float(turn), lip=lip,
-                                waist=waist, joints=jn)
+            rec.candidates += 1
+            tilt, angles, why = search.tilt(turn, lip, waist, skew)
+            if tilt is None:
+                reason = why if why != NO_IK or reason == NO_IK else reason
+                if why == NO_IK:
+                    break  # out of reach: higher will not help
+                continue
+            g = search.group(waist)
+            jn, start = g.names, g.start
+            res = plan_path(ctx, rec, jn, ctx.validity(jn, held=[held], max_tilt=tilt_now + CARRY_TILT),
+                            start, [tilt[0]], len(rec.queries))
+            if not res.ok:
+                reason = res.reason
+                continue
+            vel = ctx.velocity(jn)
+            steps = [lift_step, timed(ctx, jn, res.path, vel, slow=ARM_SPEED),
+                     Step("move", steady(jn, tilt, POUR_TILT_S, flow_weights(angles))), Step("wait", seconds=POUR_WAIT_S),
+                     timed(ctx, jn, list(reversed(tilt)), vel, slow=SLOW)]
+            return rec.done(steps, pour_point=tuple(float(v) for v in top), into=dest.name, turn=float(turn), lip=lip,
+                            waist=waist, skew=float(skew), joints=jn)
     return rec.fail(reason)
