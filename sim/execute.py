@@ -26,6 +26,8 @@ LINEAR_TOL = 0.01  # m: a prismatic joint (base, finger) counts as arrived
 SETTLE_MAX_S = 1.0  # extra time after the trajectory's end for the motors to catch up
 GRIP_FORCE = 40.0  # N per finger
 GRASP_MAX_FORCE = 80.0  # N: the constraint that steadies a two-finger grasp
+STALL_STEPS = 72  # physics steps (0.3 s) before an opening finger that stopped short of its target counts as stopped
+JAMMED_M = 0.005  # an opening finger still this far from open after its motion is jammed
 TOUCH_M = 0.002  # a finger pad this close to an object touches it
 
 
@@ -88,12 +90,15 @@ def _move_fingers(world: "World", hand: str, target: float, max_s: float) -> flo
                                       force=GRIP_FORCE, maxVelocity=robot.max_velocity[n], positionGain=0.3, velocityGain=1.0)
     start = world.sim_time
     steps = 0
+    patience = STALL_STEPS if target == FINGER_OPEN else 12
     while world.sim_time - start < max_s:
         world.step()
         steps += 1
         if steps > 12 and steps % 6 == 0:
             states = [robot.c.getJointState(robot.id, robot.joint_index[n]) for n in names]
-            if all(abs(s[0] - target) < 5e-4 or abs(s[1]) < 2e-3 for s in states):
+            # a finger stopped short counts as stopped only after a while: opening, it may first have to
+            # come unstuck from what it squeezed (a handle the person now holds)
+            if all(abs(s[0] - target) < 5e-4 or (abs(s[1]) < 2e-3 and steps > patience) for s in states):
                 break
     return world.sim_time - start
 
@@ -133,6 +138,16 @@ def open_hand(world: "World", hand: str) -> ExecResult:
     """Open a gripper fully; releases what it held."""
     release(world, hand)
     used = _move_fingers(world, hand, FINGER_OPEN, 1.0)
+    robot = world.robot
+    idx = [robot.joint_index[n] for n in FINGER_JOINTS[hand]]
+    others = {obj for key, (obj, _) in world.grasps.items() if key not in TOOL_LINKS}  # held by a person
+    f1, f2 = touched(world, hand)
+    if (f1 | f2) & others and any(robot.c.getJointState(robot.id, j)[0] < FINGER_OPEN - JAMMED_M for j in idx):
+        # the contact solver can keep fingers squeezed on a handle another hand now holds firmly;
+        # opening moves them away from it, so they are set open (a real gripper would just open)
+        for j in idx:
+            robot.c.resetJointState(robot.id, j, FINGER_OPEN)
+        world.step()
     return ExecResult(True, used, "")
 
 

@@ -14,7 +14,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_z, side_grasp, wrap_angle, yaw_of
-from planner.motion.message import AffordanceMsg, BehaviorMessage, ObjectMsg
+from planner.motion.message import HELD_OFF_CENTRE, AffordanceMsg, BehaviorMessage, ObjectMsg, free_handle
 from planner.motion.ompl_backend import PlanOptions
 from planner.motion.plan_util import (GOAL_COLLISION, NO_IK, NO_PATH, NOT_HELD, Ctx, MotionResult, Recorder, Step,
                                       cartesian_path, check_segments, plan_path, timed)
@@ -25,8 +25,8 @@ FINGERTIP_M = 0.021  # the fingertips reach this far past the tool point (sim/as
 LIFT_M = 0.07
 HAND_CLEARANCE = 0.055  # the held object's frame (its base) above the centre of the person's palm
 HAND_APPROACH = 0.06  # the last straight stretch down onto the person's palm
-LEVEL_TILT = math.radians(6.0)  # a loaded tray tilts no more than this on its way to the person
-HELD_OFF_CENTRE = 0.12  # m: an object held this far from its frame is held at its edge
+LEVEL_TILT = math.radians(3.0)  # a loaded tray tilts no more than this on its way to the person
+WITHDRAW_M = 0.08  # the open hand backs off the handle it let go this far
 LEVEL_SPEED = 0.3  # ... and moves gently (what stands on it is not held)
 ARM_SPEED = 0.6  # fraction of the joint velocity limits used for free motions
 SLOW = 0.25  # ... and for contact motions (final approach, tilt, door arc)
@@ -344,6 +344,9 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
     if msg.target_affordance and aff is None:
         return rec.fail(f"{obj.name} has no {msg.target_affordance} affordance")
     rel = np.asarray(tp) - obj_c  # tool offset from the object's frame (rotates with the object)
+    free = free_handle(obj, tp)
+    if free is not None:  # held by one handle (a tray): the person takes the other, so that one goes to the hand
+        rel = np.asarray(tp) - free
     cands = []
     for point in points:
         if aff is not None:  # turn so the part faces the person; within 15 degrees (the social check allows 20)
@@ -364,8 +367,9 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
             cands.append((rank, r @ m_tool, point + r @ rel))
     if baseline:
         cands.sort(key=lambda c: tuple(c[2]))
-    elif msg.robot_group.startswith("dual"):
-        cands.sort(key=lambda c: c[0])  # the side hold at every point before any other turn
+    elif msg.robot_group.startswith("dual") or free is not None:
+        # the side hold (two hands) or the tray as it is carried (the base stood for it) at every point before any other turn
+        cands.sort(key=lambda c: c[0])
     cands = [(m, p) for _, m, p in cands]
     names = arm_joints(hand)
     on = riders(msg, held)
@@ -435,6 +439,19 @@ def _transfer_level(msg: BehaviorMessage, ctx: Ctx, rec: Recorder, hand: str, he
                     continue
                 path = list(res.path)
             steps += [timed(ctx, jn, path, ctx.velocity(jn), slow=LEVEL_SPEED), Step("handover", hand=hand)]
+            with ctx.assume(jn, path[-1], {}):  # the open hand then leaves the handle the person now holds
+                end = ctx.tool_pose_at(hand, jn, path[-1])
+                home = np.asarray(ctx.shoulder(hand)) - np.asarray(end[0])
+                home[2] = 0.0
+                home /= max(float(np.linalg.norm(home)), 1e-9)
+                back = None
+                for d in (-matrix_from_quat(end[1])[:, 2], home, home + np.array([0.0, 0.0, 1.0])):
+                    away = (tuple(np.asarray(end[0]) + d / np.linalg.norm(d) * WITHDRAW_M), end[1])
+                    back = cartesian_path(ctx, hand, jn, tuple(path[-1]), end, away, n=4, use_waist=waist)
+                    if back is not None:
+                        break
+            if back is not None:
+                steps.append(timed(ctx, jn, back, ctx.velocity(jn), slow=SLOW))
             return rec.done(steps, goal=tuple(float(v) for v in ctx.tool_pose_at(hand, jn, path[-1])[0]), joints=jn,
                             person=msg.goal_object, riders=tuple(on))
     return rec.fail(reason)
@@ -533,10 +550,11 @@ def _pose_chain(ctx: Ctx, hand: str, names: tuple[str, ...], q0: tuple[float, ..
     return path
 
 
-def retreat(ctx: Ctx, rec: Recorder, hand: str, names: tuple[str, ...], q: tuple[float, ...], dist: float = PREGRASP_M) -> list | None:
+def retreat(ctx: Ctx, rec: Recorder, hand: str, names: tuple[str, ...], q: tuple[float, ...], dist: float = PREGRASP_M,
+            use_waist: bool = False) -> list | None:
     """Back the open hand out along its approach axis from configuration ``q``."""
     pose = ctx.tool_pose_at(hand, names, q)
     m = matrix_from_quat(pose[1])
     back = (tuple(np.asarray(pose[0]) - m[:, 2] * dist + np.array([0, 0, 0.03])), pose[1])
-    return cartesian_path(ctx, hand, names, q, pose, back, n=4)
+    return cartesian_path(ctx, hand, names, q, pose, back, n=4, use_waist=use_waist or len(names) > 6)
 

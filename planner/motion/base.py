@@ -9,11 +9,11 @@ from typing import Callable, Sequence
 import numpy as np
 
 from planner.motion.geometry import matrix_from_quat, wrap_angle, yaw_of
-from planner.motion.message import BehaviorMessage, ObjectMsg
+from planner.motion.message import BehaviorMessage, ObjectMsg, free_handle
 from planner.motion.ompl_backend import PlanOptions
 from planner.motion.plan_util import (GOAL_COLLISION, NO_PATH, Ctx, MotionResult, Recorder, Step, cartesian_path,
                                       check_segments, plan_path, timed)
-from planner.motion.arm import HELD_OFF_CENTRE, _centre, riders
+from planner.motion.arm import _centre, riders
 
 BASE_HALF = (0.25, 0.23)  # the base's footprint (half sizes, m) as the 2D map sees it
 BASE_CLEARANCE = 0.03
@@ -111,14 +111,17 @@ def _hits(cx: float, cy: float, yaw: float, hx: float, hy: float, box: tuple[flo
 
 def base_validity(boxes: Sequence[tuple[float, float, float, float]], clearance: float = BASE_CLEARANCE,
                   tall: Sequence[tuple[float, float, float, float]] = ()) -> Callable[[Sequence[float]], bool]:
-    """(x, y, yaw) -> the base rectangle, grown by ``clearance``, overlaps no box; nor do the arms
-    (at home, reaching out in front of the base) overlap a ``tall`` box (a door leaf at their height)."""
+    """(x, y, yaw) -> the base rectangle, grown by ``clearance``, overlaps no box; nor do the robot's upper
+    body (over the base) and its arms (at home, reaching out in front of it) overlap a ``tall`` box (a door
+    leaf at their height)."""
     hx, hy = BASE_HALF[0] + clearance, BASE_HALF[1] + clearance
     (ox, oy), (ax, ay) = ARMS_CENTRE, ARMS_HALF
 
     def valid(q: Sequence[float]) -> bool:
         x, y, yaw = q[0], q[1], q[2]
         if any(_hits(x, y, yaw, hx, hy, b) for b in boxes):
+            return False
+        if any(_hits(x, y, yaw, hx, hy, b) for b in tall):  # the torso and shoulders stand over the base
             return False
         c, s = math.cos(yaw), math.sin(yaw)
         cx, cy = x + ox * c - oy * s, y + ox * s + oy * c
@@ -177,7 +180,7 @@ def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], ba
         a = home + off
         u = np.array([math.cos(a), math.sin(a)])
         for shift in shifts:
-            for k in range(60):  # march out until the footprint is free, but stay within reach
+            for k in range(45):  # march out until the footprint is free, but stay within reach
                 d = standoff + 0.02 * k
                 q = (float(c[0] + u[0] * d - u[1] * shift), float(c[1] + u[1] * d + u[0] * shift), wrap_angle(a + math.pi))
                 if valid(q):
@@ -449,6 +452,46 @@ def _carry_clear(valid: Callable[[Sequence[float]], bool], rects: Sequence[tuple
     return ok
 
 
+def _offer_point(ctx: Ctx, msg: BehaviorMessage, stow: Sequence[Step]) -> tuple[float, float] | None:
+    """Base-frame (x, y), once the arms are stowed, of the handle a person will take of what a hand
+    holds by another handle (a tray); None when nothing is held that way."""
+    from sim.types import BASE_JOINTS, TOOL_LINKS
+
+    world = getattr(ctx, "world", None)
+    objs = {o.name: o for o in msg.dynamic_objects}
+    for hand in TOOL_LINKS:
+        held = world.held_by(hand) if world is not None else None
+        if held not in objs:
+            continue
+        t0 = ctx.tool_pose(hand)
+        free = free_handle(objs[held], t0[0])
+        if free is None:
+            continue
+        end: dict[str, float] = {}
+        for st in stow:
+            if st.trajectory is not None:
+                end.update(zip(st.trajectory.joint_names, st.trajectory.positions[-1]))
+        t1 = ctx.tool_pose_at(hand, tuple(end), tuple(end.values())) if end else t0
+        w = matrix_from_quat(t1[1]) @ (matrix_from_quat(t0[1]).T @ (free - np.asarray(t0[0]))) + np.asarray(t1[0])
+        bx, by, yaw = ctx.joint_positions(BASE_JOINTS)
+        dx, dy = w[0] - bx, w[1] - by
+        return (dx * math.cos(yaw) + dy * math.sin(yaw), -dx * math.sin(yaw) + dy * math.cos(yaw))
+    return None
+
+
+def _escape(start: Sequence[float], valid: Callable[[Sequence[float]], bool],
+            floor: Callable[[Sequence[float]], bool]) -> tuple[float, float, float] | None:
+    """A pose a short straight step from ``start`` (back first, then sideways) that ``valid`` accepts,
+    the step itself free on the floor map ``floor``: out of the sweep of a door the robot just opened."""
+    x, y, yaw = start[0], start[1], start[2]
+    for d in (0.05, 0.1, 0.15, 0.2, 0.3):
+        for turn in (math.pi, 0.75 * math.pi, -0.75 * math.pi, 0.5 * math.pi, -0.5 * math.pi):
+            q = (x + d * math.cos(yaw + turn), y + d * math.sin(yaw + turn), yaw)
+            if valid(q) and _path_free(floor, [tuple(start), q]):
+                return q
+    return None
+
+
 def _handover_room(valid: Callable[[Sequence[float]], bool], reach: Sequence[Sequence[float]],
                    need: float) -> Callable[[Sequence[float]], bool]:
     """``valid`` and the person's nearest held-out hand point at least ``need`` m from the base centre:
@@ -492,10 +535,15 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
     boxes, leaves = _footprints(msg)
     valid = base_validity(boxes, tall=leaves)
     start = ctx.joint_positions(BASE_JOINTS)
+    escape: list[tuple[float, float, float]] = []
     if not valid(start):  # started touching: plan with no clearance rather than refuse to move
         valid = base_validity(boxes, 0.0, leaves)
-        if not valid(start):  # next to the door it just opened
-            valid = base_validity(boxes, 0.0)
+        if not valid(start):  # next to the door it just opened: step back clear of its leaf first
+            out = _escape(start, valid, base_validity(boxes, 0.0))
+            if out is not None:
+                escape, start = [start], out
+            else:
+                valid = base_validity(boxes, 0.0)
     rects = _carried_rects(ctx, msg, stow)
     carrying = _carry_clear(valid, rects, msg)
     if carrying(start):  # a carried tray reaches out in front: it must not meet a person or a shelf either
@@ -517,8 +565,7 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
     on = _things_on(msg, tgt) if tgt is not None else []
     if on:
         goal_valid = _one_arm_clear(goal_valid, on)
-    held_obj = next((r for r in rects if r[0] == _held_name(ctx)), None)
-    offer = (held_obj[1], held_obj[2]) if held_obj is not None and _held_off_centre(ctx, msg) > HELD_OFF_CENTRE else None
+    offer = _offer_point(ctx, msg, stow)
     goals = base_goal(msg, goal_valid, baseline, offer=offer, offer_valid=offer_valid)
     if not goals:
         return rec.fail(GOAL_COLLISION if msg.target_object else "no goal position")
@@ -538,12 +585,12 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         if not res.ok:
             reason = res.reason
             continue
-        path = list(res.path)
+        path = escape + list(res.path)
         if len(last) == 2:
             yaw = path[-1][2]
             path.append((g[0], g[1], yaw))
         path = _yaw_in_limits(path)
-        if not _path_free(valid, path):
+        if not _path_free(valid, path[len(escape):]):
             reason = GOAL_COLLISION
             continue
         steps = [*stow, timed(ctx, BASE_JOINTS, path, ctx.velocity(BASE_JOINTS), acc_factor=1.0, slow=0.8)]

@@ -13,7 +13,7 @@ from dataclasses import replace
 from typing import Any, Iterator, Mapping, Sequence
 
 from planner.motion.behaviors import get_behavior
-from planner.motion.message import AffordanceMsg, BehaviorMessage, ObjectMsg, Pose6D, WorldView
+from planner.motion.message import HELD_OFF_CENTRE, AffordanceMsg, BehaviorMessage, ObjectMsg, Pose6D, WorldView
 from planner.motion.ompl_backend import JointSpace, PlanOptions
 from planner.motion.plan_util import MotionResult
 from sim.collision import make_validity_fn
@@ -89,6 +89,18 @@ def world_view(world: Any) -> WorldView:
     reach = {name: world.person_reach(name) for name in person_hands}
     arc = {name: {side: tuple(pts) for side, pts in world.person_arm_arc(name).items()} for name in person_hands}
     return WorldView(objects, tuple(base), tools, holding, person_hands, extended, door_angles, reach, arc)  # type: ignore[arg-type]
+
+
+def _offered_part(world: Any, held: str, hands: Sequence[str]) -> tuple[float, ...]:
+    """Where the person takes ``held``: its grasp part farthest from the robot's hands when they hold
+    it far from its middle (a tray's other handle), else the object's frame."""
+    tools = [world.tool_pose(h)[0] for h in hands]
+    frame = world.body_pose(held)[0]
+    if min(math.dist(t[:2], frame[:2]) for t in tools) <= HELD_OFF_CENTRE:
+        return tuple(frame)
+    parts = [world.affordance_world(held, a.name)[0] for a in world.built(held).spec.affordances if a.kind == "grasp"]
+    far = max(parts, key=lambda p: min(math.dist(p, t) for t in tools), default=None)
+    return tuple(far) if far is not None and min(math.dist(far, t) for t in tools) > 2 * HELD_OFF_CENTRE else tuple(frame)
 
 
 class SimContext:
@@ -271,7 +283,7 @@ class BehaviorManager:
         reach = w.person_reach(person)
         if not reach:
             return ExecResult(False, 0.0, f"{person} has no hand to take {held} with")
-        centre = w.body_pose(held)[0]
+        centre = _offered_part(w, held, hands)
         side = min(sorted(reach), key=lambda s: math.dist(reach[s], centre))  # the hand nearer the object
         w.person_reach_to(person, side, centre, avoid=held)  # the person reaches out for it
         t0 = w.sim_time

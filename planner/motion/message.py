@@ -9,6 +9,7 @@ never from the simulator itself, so the state machine can build, log and replay 
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field, replace
 from typing import Any, Mapping, Sequence
@@ -16,6 +17,7 @@ from typing import Any, Mapping, Sequence
 Vec3 = tuple[float, float, float]
 
 ROBOT_HANDS = ("left_hand", "right_hand")
+HELD_OFF_CENTRE = 0.12  # m: an object held this far (horizontally) from its frame is held at its edge (a tray by a handle)
 # robot groups a message may name: single arms, both arms, optionally with the waist, or the base
 ROBOT_GROUPS = ("left_arm", "right_arm", "dual_arm", "left_arm_waist", "right_arm_waist", "dual_arm_waist", "base")
 
@@ -140,18 +142,35 @@ def _group_for(hand: str | None, dual: bool) -> str:
     return "right_arm" if hand == "right_hand" else "left_arm"
 
 
-def _nearer_side(world_view: WorldView, person: str, held: str = "") -> str:
-    """The side of ``person`` whose held-out hand point is nearer what the robot holds (else the robot base)."""
+def free_handle(obj: ObjectMsg, tool: Sequence[float]) -> Any:
+    """The centre (numpy array) of ``obj``'s grasp part farthest from the tool, if the hand holds the object
+    far from its frame (a tray by one of its handles): the part left for the person to take; else None."""
+    import numpy as np
+
+    handles = [np.asarray(a.pose.xyz) for a in obj.affordances if a.kind == "grasp"]
+    if not handles or math.dist(tool[:2], obj.pose.xyz[:2]) <= HELD_OFF_CENTRE:
+        return None
+    far = max(handles, key=lambda h: math.dist(h, tool))
+    return far if math.dist(far, tool) > 2 * HELD_OFF_CENTRE else None
+
+
+def _nearer_side(world_view: WorldView, person: str, held: str = "", hand: str = "") -> str:
+    """The side of ``person`` whose held-out hand point is nearer what the robot holds (its free handle, if
+    held by another) -- else nearer the robot base."""
     bx, by = world_view.base[0], world_view.base[1]
-    if held in world_view.objects:  # a tray held by one handle: the person takes it where its middle is
+    if held in world_view.objects:
         bx, by = world_view.objects[held].pose.xyz[:2]
+        tool = world_view.tools.get(hand)
+        free = free_handle(world_view.objects[held], tool.xyz) if tool is not None else None
+        if free is not None:  # a tray held by one handle: the person takes the other
+            bx, by = float(free[0]), float(free[1])
     sides = world_view.person_reach[person]
     return min(sorted(sides), key=lambda s: (sides[s][0] - bx) ** 2 + (sides[s][1] - by) ** 2)
 
 
-def _nearer_reach(world_view: WorldView, person: str, held: str = "") -> Vec3:
+def _nearer_reach(world_view: WorldView, person: str, held: str = "", hand: str = "") -> Vec3:
     """The held-out hand point of ``person`` on the side nearer what the robot holds (else the robot base)."""
-    return tuple(world_view.person_reach[person][_nearer_side(world_view, person, held)])  # type: ignore[return-value]
+    return tuple(world_view.person_reach[person][_nearer_side(world_view, person, held, hand)])  # type: ignore[return-value]
 
 
 def build_message(
@@ -223,8 +242,8 @@ def build_message(
         if side and p in world_view.person_hands and side in world_view.person_hands[p]:
             goal = Pose6D(tuple(world_view.person_hands[p][side]))  # type: ignore[arg-type]
     elif primitive_name.startswith("transfer") and world_view.person_reach.get(person):
-        goal_name, goal = "person_reach", Pose6D(_nearer_reach(world_view, person, held))  # where the nearer hand reaches
-        reach = tuple(world_view.person_arc.get(person, {}).get(_nearer_side(world_view, person, held), ()))
+        goal_name, goal = "person_reach", Pose6D(_nearer_reach(world_view, person, held, hand or ""))  # where the nearer hand reaches
+        reach = tuple(world_view.person_arc.get(person, {}).get(_nearer_side(world_view, person, held, hand or ""), ()))
     elif person and person in objs:
         goal = objs[person].pose
     elif primitive_name.startswith("transfer") and destination is not None:

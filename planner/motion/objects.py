@@ -125,6 +125,7 @@ def relocate_obstacle(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baselin
     if not put.ok:
         return rec.fail(put.reason)
     q_put = put.steps[-1].trajectory.positions[-1]  # type: ignore[union-attr]
+    names = put.details["joints"]  # the putting down may have used the waist where the grasp did not, or not
     with ctx.assume(names, q_put, {}):
         back = retreat(ctx, rec, hand, names, q_put)
     if back is None:
