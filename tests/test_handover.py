@@ -10,7 +10,8 @@ import pytest
 
 from planner.motion.bench_motion import scene_spec
 from planner.motion.manager import BehaviorManager, world_view
-from planner.motion.message import build_message
+from planner.motion.base import HANDOVER_M
+from planner.motion.message import AffordanceMsg, ObjectMsg, Pose6D, WorldView, build_message, free_handle
 from planner.runtime import RunOptions, knowledge_manager, run_command
 from sim.types import SceneSpec
 from sim.world import World
@@ -114,3 +115,63 @@ def test_give_me_a_cup_needs_no_retry_and_the_handle_faces_the_person():
     assert "graspedBy(right_hand,obj_cup)" not in out["final_states"]
     assert out["metrics"]["handle_angle_deg"] <= 20.0
     assert out["metrics"]["distance_to_hand_m"] <= 0.1
+
+
+def test_the_person_reaches_along_the_arm_sweep_and_stops_at_what_is_offered(cup_world):
+    w = cup_world
+    arc = w.person_arm_arc("obj_human")
+    reach = w.person_reach("obj_human")
+    before = world_view(w).person_hands["obj_human"]
+    for side, pts in arc.items():
+        assert math.dist(pts[0], reach[side]) < 1e-6, "the first arc point is the held-out hand"
+        assert all(a[2] > b[2] for a, b in zip(pts, pts[1:])), "lower along the sweep, held out first"
+    assert world_view(w).person_hands["obj_human"] == before, "reading the sweep moved the arms"
+    low = arc["right"][-1]
+    target = (low[0], low[1], low[2] + 0.03)  # a little above a low point of the sweep
+    d = w.person_reach_to("obj_human", "right", target)
+    hand = world_view(w).person_hands["obj_human"]["right"]
+    assert d < 0.05 and hand[2] < reach["right"][2] - 0.1, "the hand did not come down to what is offered"
+    # what the hand reaches for, it stops short of: it never enters the object
+    cup = w.body_pose("obj_cup")[0]
+    w.person_reach_to("obj_human", "right", cup, avoid="obj_cup")
+    assert not any(p[8] < -0.001 for p in w.client.getClosestPoints(w.body_id("obj_human"), w.body_id("obj_cup"), 0.0))
+
+
+def _tray_view(tool_y: float) -> WorldView:
+    """A tray held by its right handle (tool over it) in front of a person whose hands reach out at y=+-0.25."""
+    aff = (AffordanceMsg("h_left", "grasp", Pose6D((1.0, 0.27, 1.0)), (0.09, 0.02, 0.012)),
+           AffordanceMsg("h_right", "grasp", Pose6D((1.0, -0.27, 1.0)), (0.09, 0.02, 0.012)),
+           AffordanceMsg("top", "support", Pose6D((1.0, 0.0, 1.0)), (0.28, 0.38, 0.02)))
+    tray = ObjectMsg("obj_tray", Pose6D((1.0, 0.0, 0.98)), ((0.85, -0.28, 0.98), (1.15, 0.28, 1.02)), aff)
+    person = ObjectMsg("obj_human", Pose6D((1.6, 0.0, 0.0)), ((1.45, -0.3, 0.0), (1.75, 0.3, 1.8)), static=True)
+    reach = {"left": (1.1, 0.25, 1.2), "right": (1.1, -0.25, 1.2)}
+    return WorldView({"obj_tray": tray, "obj_human": person}, (0.3, 0.0, 0.0),
+                     tools={"right_hand": Pose6D((1.0, tool_y, 1.0))}, holding={"right_hand": "obj_tray"},
+                     person_hands={"obj_human": {"left": (1.6, 0.25, 0.8), "right": (1.6, -0.25, 0.8)}},
+                     person_reach={"obj_human": reach},
+                     person_arc={"obj_human": {s: (p, (p[0] + 0.05, p[1], p[2] - 0.1)) for s, p in reach.items()}})
+
+
+def test_a_tray_held_by_one_handle_goes_to_the_hand_before_its_other_handle():
+    held_right = build_message("transfer_object", ["right_hand", "obj_tray", "obj_human"], [], _tray_view(-0.27))
+    assert held_right.goal_name == "person_reach"
+    assert held_right.goal_position.xyz[1] > 0, "the person should take the free (left) handle"
+    assert len(held_right.person_reach) == 2 and held_right.person_reach[0][1] > 0  # the left arm's sweep
+    held_left = build_message("transfer_object", ["right_hand", "obj_tray", "obj_human"], [], _tray_view(0.27))
+    assert held_left.goal_position.xyz[1] < 0
+    near_middle = build_message("transfer_object", ["right_hand", "obj_tray", "obj_human"], [], _tray_view(0.0))
+    assert free_handle(near_middle.target_object, (1.0, 0.0, 1.0)) is None  # held at its middle: no free handle
+    assert free_handle(held_right.target_object, (1.0, -0.27, 1.0))[1] > 0.2
+
+
+def test_driving_to_the_person_leaves_room_before_the_held_out_hands(cup_world):
+    w = cup_world
+    bm = BehaviorManager(w)
+    _step(w, bm, "approach_arm", ["right_hand", "obj_cup"], [("affordance", "wrap")])
+    _step(w, bm, "close_hand", ["right_hand", "obj_cup"])
+    msg = build_message("approach_base", ["obj_human"], [], world_view(w))
+    assert len(msg.person_reach) == 2, "the base move does not know where the person's hands go"
+    _step(w, bm, "approach_base", ["obj_human"])
+    x, y, _ = w.robot.base_pose()
+    for p in w.person_reach("obj_human").values():
+        assert math.hypot(p[0] - x, p[1] - y) >= HANDOVER_M - 0.01, "a held-out hand would be over the robot"

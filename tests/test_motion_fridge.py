@@ -73,7 +73,13 @@ def test_relocate_the_juice_then_take_the_milk_out(fridge):
     assert w.held_by("right_hand") == "obj_milk"
 
 
-def test_put_the_carried_milk_on_the_tray_keeping_its_handles_free(fridge):
+def _states(w: World) -> tuple[str, ...]:
+    from planner.runtime import knowledge_manager
+
+    return knowledge_manager().infer_states("kitchen_fridge", [f"{f}" for f in w.perceive().facts]).states
+
+
+def test_milk_on_the_tray_then_the_tray_by_its_handle_to_the_person(fridge):
     w, bm = fridge
     _open_fridge(w, bm, "right_hand")
     _step(w, bm, "relocate_obstacle", ["right_hand", "obj_juice", "obj_milk", "obj_fridge"])
@@ -88,3 +94,23 @@ def test_put_the_carried_milk_on_the_tray_keeping_its_handles_free(fridge):
     (mx, my, mz), (tx, ty, tz) = w.body_pose("obj_milk")[0], w.body_pose("obj_tray")[0]
     assert abs(mx - tx) < 0.06 and abs(my - ty) < 0.06, "not in the middle of the tray, between its handles"
     assert 0.0 < mz - tz < 0.03, "not standing on the tray's board"
+    # the tray by the handle on the hand's side, across its bar from above; the milk rides on it, level
+    _step(w, bm, "approach_arm", ["right_hand", "obj_tray", "obj_table"])
+    handle, _, size = w.affordance_world("obj_tray", "aff_tray_handle_right")
+    tool = w.tool_pose("right_hand")[0]
+    assert all(abs(t - h) <= s / 2 + 0.015 for t, h, s in zip(tool, handle, size)), "not at the right handle"
+    _step(w, bm, "close_hand", ["right_hand"])
+    assert w.held_by("right_hand") == "obj_tray"
+    _step(w, bm, "approach_base", ["obj_human"])
+    assert "belowOf(obj_tray,obj_milk)" in _states(w), "the milk fell off the carried tray"
+    res = _step(w, bm, "transfer_object", ["right_hand", "obj_tray", "obj_human"], [("target_object", "obj_tray")])
+    assert res.details["riders"] == ("obj_milk",)
+    w.step_seconds(0.5)
+    holder = next(k for k, (o, _) in w.grasps.items() if o == "obj_tray")
+    assert holder.startswith("obj_human:"), "the person does not hold the tray"
+    left = w.affordance_world("obj_tray", "aff_tray_handle_left")[0]
+    hand = world_view(w).person_hands["obj_human"][holder.split(":")[1]]
+    assert math.dist(hand, left) < 0.1, "the person should hold the tray's free handle"
+    states = _states(w)
+    assert {"belowOf(obj_tray,obj_milk)", "graspedBy(obj_human,obj_milk)", "graspedBy(obj_human,obj_tray)"} <= set(states)
+    assert not any(a.startswith("graspedBy(right_hand") for a in states), "the robot still holds it"
