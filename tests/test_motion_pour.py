@@ -1,8 +1,9 @@
-"""The PourObject behavior: its tilt geometry, and a pour executed in the drinks_table scene (headless, seeded)."""
+"""The PourObject behavior: its tilt geometry, and pours executed in the drinks_table scene (headless, seeded)."""
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -11,7 +12,8 @@ from planner.motion.bench_motion import scene_spec
 from planner.motion.geometry import matrix_from_quat, matrix_from_rpy
 from planner.motion.manager import BehaviorManager, world_view
 from planner.motion.message import build_message
-from planner.motion.pour import POUR_BACK, POUR_TILT, PRE_TILT, clearance, pour_frames
+from planner.motion.pour import (FLOW_SLOW, FLOW_TILT, POUR_BACK, POUR_TILT, PRE_TILT, TiltGeometry, clearance, flow_weights,
+                                 pour_frames, steady, tilts)
 from sim.world import World
 
 
@@ -24,47 +26,116 @@ def test_clearance_shrinks_as_the_container_tips():
     assert clearance(math.radians(10), h, reach) == min(h * math.cos(math.radians(10)), reach / math.tan(math.radians(10)))
 
 
+def _juice_message(w: World):
+    msg = build_message("pour_object", ["right_hand", "obj_juice", "obj_glass", "obj_table"], [("target_object", "obj_glass")], world_view(w))
+    src, box = msg.target_object, msg.destination.affordance("contain")
+    spout = src.affordance("pour")
+    lip_w = np.asarray(spout.pose.xyz) + matrix_from_rpy(src.pose.rpy)[:, 0] * (spout.size[0] / 2)
+    top = np.asarray(box.pose.xyz) + np.array([0.0, 0.0, box.size[2] / 2])
+    return src, lip_w, top
+
+
+def _carried(tool, frame, point):
+    """Where ``point`` (rigid with the tool at pose ``tool``) is when the tool is at ``frame``."""
+    rel = matrix_from_quat(tool[1]).T @ (np.asarray(point) - np.asarray(tool[0]))
+    return np.asarray(frame[0]) + matrix_from_quat(frame[1]) @ rel
+
+
 def test_pour_frames_keep_the_lip_over_the_target():
     w = World(scene_spec("drinks_table"), seed=0)
     try:
-        msg = build_message("pour_object", ["right_hand", "obj_juice", "obj_glass", "obj_table"], [("target_object", "obj_glass")], world_view(w))
-        src, box = msg.target_object, msg.destination.affordance("contain")
-        spout = src.affordance("pour")
-        r_obj = matrix_from_rpy(src.pose.rpy)
-        lip_w = np.asarray(spout.pose.xyz) + r_obj[:, 0] * (spout.size[0] / 2)
-        top = np.asarray(box.pose.xyz) + np.array([0.0, 0.0, box.size[2] / 2])
+        src, lip_w, top = _juice_message(w)
         tool = w.tool_pose("right_hand")
         frames = pour_frames(src, lip_w, top, 0.04, 0.3, 0.03, tool)
+        assert len(frames) == len(tilts())
         # the lip, carried rigidly with the tool, stays over the same point short of the opening's centre
-        rel = matrix_from_quat(tool[1]).T @ (lip_w - np.asarray(tool[0]))
-        lips = [np.asarray(p) + matrix_from_quat(q) @ rel for p, q in frames]
+        lips = [_carried(tool, f, lip_w) for f in frames]
         for lip in lips:
             assert math.dist(lip[:2], top[:2]) == pytest.approx(POUR_BACK, abs=1e-6)
             assert lip[2] > top[2] + 0.03 - 1e-6
         assert lips[-1][2] < lips[0][2]  # it sinks towards the opening as the body clears the rim
-        # the container's up axis ends tipped by POUR_TILT
-        up = matrix_from_quat(frames[-1][1]) @ matrix_from_quat(tool[1]).T @ r_obj[:, 2]
-        assert math.degrees(math.acos(up[2])) == pytest.approx(math.degrees(POUR_TILT), abs=0.5)
-        up0 = matrix_from_quat(frames[0][1]) @ matrix_from_quat(tool[1]).T @ r_obj[:, 2]
-        assert math.degrees(math.acos(up0[2])) == pytest.approx(math.degrees(PRE_TILT), abs=0.5)
+        # the container's up axis goes from PRE_TILT to POUR_TILT, measured from upright
+        r_obj = matrix_from_rpy(src.pose.rpy)
+        for frame, want in ((frames[0], PRE_TILT), (frames[-1], POUR_TILT)):
+            up = matrix_from_quat(frame[1]) @ matrix_from_quat(tool[1]).T @ r_obj[:, 2]
+            assert math.degrees(math.acos(up[2])) == pytest.approx(math.degrees(want), abs=0.5)
+    finally:
+        w.close()
+
+
+def test_a_carton_tipped_in_the_hand_tilts_from_upright_towards_its_spout():
+    w = World(scene_spec("drinks_table"), seed=0)
+    try:
+        src, lip_w, top = _juice_message(w)
+        tool = w.tool_pose("right_hand")
+        # the same carton hanging 15 degrees tipped about its own y axis (the hand tipped with it)
+        tipped = replace(src, pose=replace(src.pose, rpy=(src.pose.rpy[0], src.pose.rpy[1] + math.radians(15), src.pose.rpy[2])))
+        r0, r1 = matrix_from_rpy(src.pose.rpy), matrix_from_rpy(tipped.pose.rpy)
+        op = np.asarray(src.pose.xyz)
+        lip_t = op + r1 @ r0.T @ (lip_w - op)
+        m_t = r1 @ r0.T @ matrix_from_quat(tool[1])
+        from planner.motion.geometry import quat_from_matrix
+
+        tool_t = (tuple(op + r1 @ r0.T @ (np.asarray(tool[0]) - op)), quat_from_matrix(m_t))
+        geo = TiltGeometry.of(tipped, lip_t, top, 0.04, tool_t)
+        spout = r0[:, 0].copy()
+        spout[2] = 0.0
+        spout /= np.linalg.norm(spout)
+        assert float(np.dot(geo.spout, spout)) > 0.999  # not the tipped top's offset from the base
+        frame = geo.tool_at(0.0, PRE_TILT, 0.03)
+        up = matrix_from_quat(frame[1]) @ m_t.T @ r1[:, 2]
+        assert math.degrees(math.acos(up[2])) == pytest.approx(math.degrees(PRE_TILT), abs=0.5)
+        assert float(np.dot(up[:2], spout[:2])) > 0  # tipped towards the spout
+    finally:
+        w.close()
+
+
+def test_the_tilt_slows_down_while_the_drink_runs():
+    angles = tilts()
+    weights = flow_weights(angles)
+    assert len(weights) == len(angles) - 1
+    assert all(wt == (FLOW_SLOW if b > FLOW_TILT else 1.0) for wt, b in zip(weights, angles[1:]))
+    path = [(a,) for a in angles]  # one joint turning evenly with the tilt
+    traj = steady(("j",), path, 4.0, weights)
+    assert traj.times[-1] == pytest.approx(4.0)
+    dts = [b - a for a, b in zip(traj.times, traj.times[1:])]
+    assert max(dts) == pytest.approx(FLOW_SLOW * min(dts))
+
+
+def _pour(drink: str, cup: str) -> None:
+    """Grasp ``drink``, pour it into ``cup``: 90% in, nothing off the table, the tilt as planned."""
+    w = World(scene_spec("drinks_table"), seed=0)
+    try:
+        bm = BehaviorManager(w)
+        for name, args, cons in [("approach_arm", ["right_hand", drink, "obj_table"], []), ("close_hand", ["right_hand"], []),
+                                 ("pour_object", ["right_hand", drink, cup, "obj_table"], [("target_object", cup)])]:
+            res = bm.plan(build_message(name, args, cons, world_view(w)))
+            assert res.ok, f"{name}: {res.reason}"
+            assert bm.execute(res).ok
+        assert res.behavior == "PourObject" and res.details["into"] == cup
+        assert w.liquid_fraction(drink, cup) >= 0.9
+        lo, hi = w.client.getAABB(w.body_id("obj_table"))
+        for b in w.particles[drink]:  # whatever missed the cup is still on the table
+            x, y, _ = w.client.getBasePositionAndOrientation(b)[0]
+            assert lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]
     finally:
         w.close()
 
 
 def test_pour_juice_into_the_glass():
+    _pour("obj_juice", "obj_glass")
+
+
+def test_pour_coffee_into_the_mug():
+    _pour("obj_coffee", "obj_mug")
+
+
+def test_pouring_needs_a_held_drink_and_a_container():
     w = World(scene_spec("drinks_table"), seed=0)
     try:
         bm = BehaviorManager(w)
-        for name, args, cons in [("approach_arm", ["right_hand", "obj_juice", "obj_table"], []), ("close_hand", ["right_hand"], []),
-                                 ("pour_object", ["right_hand", "obj_juice", "obj_glass", "obj_table"], [("target_object", "obj_glass")])]:
-            res = bm.plan(build_message(name, args, cons, world_view(w)))
-            assert res.ok, f"{name}: {res.reason}"
-            assert bm.execute(res).ok
-        assert res.behavior == "PourObject" and res.details["into"] == "obj_glass"
-        assert w.liquid_fraction("obj_juice", "obj_glass") >= 0.9
-        lo, hi = w.client.getAABB(w.body_id("obj_table"))
-        for b in w.particles["obj_juice"]:  # whatever missed the glass is still on the table
-            x, y, _ = w.client.getBasePositionAndOrientation(b)[0]
-            assert lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]
+        res = bm.plan(build_message("pour_object", ["right_hand", "obj_coffee", "obj_mug", "obj_table"], [("target_object", "obj_mug")],
+                                    world_view(w)))
+        assert not res.ok and res.reason == "object not held"
     finally:
         w.close()

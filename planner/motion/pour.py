@@ -19,7 +19,7 @@ from the lifted pose, is taken.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, Sequence
 
 import numpy as np
@@ -34,12 +34,12 @@ from sim.types import WAIST_JOINTS
 POUR_TILT = math.radians(120.0)
 PRE_TILT = math.radians(20.0)  # the pre-pour lean, inside the carrying limit below
 CARRY_TILT = math.radians(30.0)  # a container with a drink in it stays this upright on its way
-POUR_BACK = 0.012  # the lip this far short of the opening's centre: the drink leaves from just behind it
+POUR_BACK = 0.02  # the lip this far short of the opening's centre: the stream leaves ahead of it and runs on
 RIM_MARGIN = 0.015  # the container's body keeps this far off the target's rim
 POUR_TILT_S = 4.0  # tilt slowly and evenly: the drink runs out gradually and lands in the target
 FLOW_SLOW = 3.0  # the tilt runs this many times slower while the drink runs out
 POUR_WAIT_S = 2.0  # let the drink run out before tilting back
-LIP_HEIGHTS = (0.02, 0.045)  # the lip above the opening once the body is clear of the rim
+LIP_HEIGHTS = (0.02,)  # the lip above the opening once the body is clear of the rim (lifted only where it must be: a higher stream splashes)
 TURNS_DEG = (0, 25, -25, 50, -50, 80, -80)
 SKEWS_DEG = (0, 30, -30)  # the tip direction turned from the spout: a wrist roll in the tilt
 TILT_STEPS = 8  # IK waypoints of the tilt (12.5 degrees apart); the joint path between them is checked finely
@@ -94,6 +94,7 @@ class TiltGeometry:
     height: float
     top: np.ndarray
     reach: float
+    edge_o: np.ndarray = field(default_factory=lambda: np.zeros(3))  # half the spout's edge, along it (object frame)
 
     @staticmethod
     def of(src: ObjectMsg, lip_w: np.ndarray, top: np.ndarray, reach: float, tool: tuple) -> "TiltGeometry":
@@ -116,8 +117,10 @@ class TiltGeometry:
             d = np.asarray(top, float) - op
             d[2] = 0.0
         r_msg = matrix_from_rpy(src.pose.rpy)
+        spout = src.affordance("pour")
+        edge = np.array([0.0, spout.size[1] / 2, 0.0]) if spout is not None else np.zeros(3)
         return TiltGeometry(op, r_obj, lip_o, r_msg.T @ (np.asarray(tool[0]) - op), r_msg.T @ matrix_from_quat(tool[1]),
-                            d / np.linalg.norm(d), src.box[1][2] - src.box[0][2], np.asarray(top, float), reach)
+                            d / np.linalg.norm(d), src.box[1][2] - src.box[0][2], np.asarray(top, float), reach, edge)
 
     def pour_dir(self, turn: float) -> np.ndarray:
         """The horizontal direction the drink pours in once the object turns by ``turn``."""
@@ -135,8 +138,17 @@ class TiltGeometry:
         axis = np.cross([0.0, 0.0, 1.0], d_t)
         r_k = rot_axis(axis, theta) @ rot_z(turn) @ self.r_obj
         lip_k = self.top - d_t * POUR_BACK + np.array([0.0, 0.0, lip + clearance(theta, self.height, self.reach)])
-        o_k = lip_k - r_k @ self.lip_o
+        o_k = lip_k - r_k @ self.pivot(turn, skew)
         return _pose_of(r_k @ self.rel_r, o_k + r_k @ self.rel_p)
+
+    def pivot(self, turn: float, skew: float = 0.0) -> np.ndarray:
+        """The point (object frame) the tilt turns about and holds over the pour point: the lip, or with
+        a skew the corner of the spout's edge that the tilt lowers (the drink leaves there)."""
+        if abs(skew) < 1e-9 or not self.edge_o.any():
+            return self.lip_o
+        d_t = rot_z(skew) @ self.pour_dir(turn)
+        e_w = rot_z(turn) @ self.r_obj @ self.edge_o
+        return self.lip_o + self.edge_o * (1.0 if float(np.dot(e_w, d_t)) > 0 else -1.0)
 
 
 def tilts(n: int = TILT_STEPS) -> list[float]:
@@ -238,16 +250,16 @@ class _Search:
         qo = self.ctx.ik(g.other, g.other_pose[0], g.other_pose[1], seeds=[rest], quick=True)
         return tuple(q) + tuple(qo if qo is not None else rest)
 
-    def lip_at(self, names: Sequence[str], q: Sequence[float]) -> np.ndarray:
+    def lip_at(self, names: Sequence[str], q: Sequence[float], pivot: np.ndarray) -> np.ndarray:
         p, o = self.ctx.object_pose_at(self.held, self.hand, names, q)
-        return np.asarray(p) + matrix_from_quat(o) @ self.geo.lip_o
+        return np.asarray(p) + matrix_from_quat(o) @ pivot
 
-    def flowing_ok(self, names: Sequence[str], q: Sequence[float]) -> bool:
-        """While the drink runs: the lip over the opening's inner part and above it.
+    def flowing_ok(self, names: Sequence[str], q: Sequence[float], pivot: np.ndarray) -> bool:
+        """While the drink runs: the lip (``pivot``) over the opening's inner part and above it.
 
         IK answers are good to 1 cm; that is enough to put the stream on the rim instead of in the cup.
         """
-        lip = self.lip_at(names, q)
+        lip = self.lip_at(names, q, pivot)
         return bool(np.linalg.norm(lip[:2] - self.geo.top[:2]) <= self.half - 0.008 and lip[2] > self.geo.top[2])
 
     def step(self, g: _Group, turn: float, th0: float, th: float, lip: float, prev: tuple[float, ...] | None,
@@ -290,7 +302,7 @@ class _Search:
                     raise_m += RAISE_M
                     if raise_m > (FLOW_RAISE_M if flowing else MAX_RAISE_M) + 1e-9:
                         return None, [], GOAL_COLLISION
-                if flowing and not self.flowing_ok(g.names, got[-1]):
+                if flowing and not self.flowing_ok(g.names, got[-1], self.geo.pivot(turn, skew)):
                     return None, [], NO_IK
                 path.extend(got)
                 angles.extend([0.5 * (th0 + th), th][-len(got):])
