@@ -211,8 +211,11 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
             final = cartesian_path(ctx, hand, names, q_pre, pre_pose, grasp_pose, n=5, use_waist=waist)
             if final is None:
                 return NO_IK
-            # the open fingers pass the target untouched; only at the grasp itself may they meet it
-            if not check_segments(valid_now, final[:-1]) or not check_segments(touch, final[-2:]):
+            # a finger threads through a loop handle's gap: the open fingers pass the target untouched until
+            # the grasp itself (a wrap grasp may graze what it closes round)
+            if flat and not check_segments(valid_now, final[:-1]):
+                return GOAL_COLLISION
+            if not check_segments(touch, final[-2:] if flat else final):
                 return GOAL_COLLISION
             return final, grasp_pose
 
