@@ -23,6 +23,8 @@ DOOR_GAP = 0.2  # room between the base and a closed door: the hands at home rea
 DOOR_CLOSED = math.radians(10.0)
 ARMS_CENTRE, ARMS_HALF = (0.33, -0.015), (0.12, 0.265)  # the arms at home, in the base frame (m)
 CARRY_LIFT = 0.05  # a held object leaves its support by this much before the base drives
+QUICK_BASE_S = 0.15  # s: the RRT-Connect try of a base path
+GOOD_BASE = 1.25  # RRT* stops at a path this much longer than the straight line (+20 cm)
 HANDOVER_M = 0.32  # the base centre this far from where the person's hand goes: the arm offers it in front
 OFFER_SHORT = 0.8  # a tray held by its handle comes this fraction of the way from the person's centre to the held-out hand
 RIDER_TILT = math.radians(6.0)  # a carried tray tilts no more than this while something stands on it
@@ -280,18 +282,17 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
                 break
     if goal is None:
         return steps  # lifted, at least: nothing drags
-    res = plan_path(ctx, rec, both, valid, start, [tuple(w_home) + tuple(goal)], len(rec.queries))
-    if res.ok:
-        steps.append(timed(ctx, both, res.path, ctx.velocity(both), slow=0.4))
-        return steps
-    # out of a cabinet the free path is narrow: draw the object straight back towards the shoulder instead
+    # out of a cabinet the free path is narrow: draw the object straight back towards the shoulder first
     p_up = np.asarray(up)
     for back in (0.2, 0.15, 0.1):
         end = (p_up[0] - fwd[0] * back, p_up[1] - fwd[1] * back, p_up[2])
         drawn = cartesian_path(ctx, hand, both, start, (up, orn), (end, orn), n=6, use_waist=True)
         if drawn is not None and check_segments(valid, drawn):
             steps.append(timed(ctx, both, drawn, ctx.velocity(both), slow=0.4))
-            break
+            return steps
+    res = plan_path(ctx, rec, both, valid, start, [tuple(w_home) + tuple(goal)], len(rec.queries))
+    if res.ok:
+        steps.append(timed(ctx, both, res.path, ctx.velocity(both), slow=0.4))
     return steps
 
 
@@ -523,9 +524,27 @@ def _held_off_centre(ctx: Ctx, msg: BehaviorMessage) -> float:
     return out
 
 
+def _base_path(rec: Recorder, bounds: tuple[float, float, float, float], valid: Callable[[Sequence[float]], bool],
+               start: Sequence[float], goal: Sequence[float], opts: PlanOptions, seed: int):
+    """A base path to ``goal``: a quick RRT-Connect first (shortcut-simplified), else RRT* with the whole
+    budget (a narrow way round a door); a goal with no way there costs little either way."""
+    from planner.motion.ompl_backend import plan_se2
+
+    straight = math.dist(start[:2], goal[:2])
+    quick = rec.add(plan_se2(bounds, valid, start, goal, replace(opts, planner="rrtconnect", time_limit=QUICK_BASE_S,
+                                                                 seed=seed * 101 + len(rec.queries))))
+    if quick.ok or opts.planner != "rrtstar":
+        return quick  # shortcut-simplified: on a floor map with a few boxes it is near the shortest
+    return rec.add(plan_se2(bounds, valid, start, goal, replace(opts, seed=seed * 101 + len(rec.queries),
+                                                                cost_threshold=GOOD_BASE * straight + 0.2)))
+
+
+def _length(path: Sequence[Sequence[float]]) -> float:
+    return sum(math.dist(a[:2], b[:2]) for a, b in zip(path, path[1:]))
+
+
 def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
     """RRT* in SE(2) over the 2D map to a pose in front of the target, arriving along its approach line."""
-    from planner.motion.ompl_backend import plan_se2
     from sim.types import BASE_JOINTS
 
     rec = Recorder("MoveBase", opts)
@@ -580,8 +599,7 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         last = [pre, g]
         if not valid(pre):
             last = [g]
-        res = rec.add(plan_se2(bounds, valid, start, last[0], replace(base_opts, seed=opts.seed * 101 + len(rec.queries),
-                                                                          cost_threshold=1.2 * math.dist(start[:2], last[0][:2]) + 0.5)))
+        res = _base_path(rec, bounds, valid, start, last[0], base_opts, opts.seed)
         if not res.ok:
             reason = res.reason
             continue
