@@ -21,6 +21,7 @@ from sim.types import ARM_JOINTS, FINGER_JOINTS, TOOL_LINKS, WAIST_JOINTS, ExecR
 
 FOOTPRINT_HEIGHT = 0.35  # m: a link starting above this passes over the robot's base (a person's held-out arm)
 IK_SPREAD = 2  # spread seed postures tried after the given seeds and the current pose
+IK_STALLED_M = 0.03  # an IK seed still this far from the target after three rounds, and not closing in, is given up
 
 Config = tuple[float, ...]
 
@@ -150,7 +151,8 @@ class SimContext:
         try:
             for seed in tries:
                 r.set_joint_positions(chain, seed)
-                for _ in range(8):
+                prev = math.inf
+                for it in range(8):
                     # no null-space limits: with them PyBullet pulls toward restPoses and stalls short of the target
                     kw: dict[str, Any] = dict(jointDamping=damping, maxNumIterations=60, residualThreshold=1e-5)
                     args = (r.id, link, list(pos)) + ((list(orn),) if orn is not None else ())
@@ -159,6 +161,10 @@ class SimContext:
                     r.set_joint_positions(chain, q)
                     if r._reached(link, pos, orn, 0.003, math.radians(3.0)):
                         break
+                    err = math.dist(r.link_pose(link)[0], pos)
+                    if it >= 2 and err > IK_STALLED_M and err > 0.8 * prev:
+                        break  # stuck well short of the target (a joint at its limit): this seed will not get there
+                    prev = err
                 if r._reached(link, pos, orn, 0.01, math.radians(10.0)):
                     return r.joint_positions(chain)
             return None
