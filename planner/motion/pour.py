@@ -25,7 +25,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from planner.motion.arm import ARM_SPEED, LIFT_M, SLOW, _pose_of, arm_joints, lift
-from planner.motion.geometry import lerp, matrix_from_quat, matrix_from_rpy, rot_axis, rot_z, wrap_angle, yaw_of
+from planner.motion.geometry import lerp, matrix_from_quat, matrix_from_rpy, rot_axis, rot_z, slerp, wrap_angle, yaw_of
 from planner.motion.message import BehaviorMessage, ObjectMsg
 from planner.motion.ompl_backend import PlanOptions
 from planner.motion.plan_util import GOAL_COLLISION, NO_IK, NOT_HELD, Ctx, MotionResult, Recorder, Step, plan_path, timed
@@ -50,6 +50,7 @@ FLOW_RAISE_M = 0.015  # the most a step may be raised once the drink runs
 OTHER_HAND = {"left_hand": "right_hand", "right_hand": "left_hand"}
 JUMP_RAD = 0.6  # a larger joint change between two tilt steps is a branch flip, not a tilt
 CHECK_RAD = 0.02  # joint spacing of the collision checks along the tilt
+CARRY_STEPS = 8  # IK waypoints of the straight carry to the pre-pour pose
 
 
 def clearance(theta: float, height: float, reach: float) -> float:
@@ -313,6 +314,28 @@ class _Search:
             g.valid.set(g.now)  # the robot and the held drink back where they are
 
 
+    def carry(self, g: _Group, goal: tuple[float, ...], waist: bool, valid: Any, n: int = CARRY_STEPS) -> list[tuple[float, ...]] | None:
+        """The straight way to the pre-pour pose: the tool on a line (its turn slerped), the drink upright
+        all along as ``valid`` demands; None if IK or a collision breaks it (OMPL then searches)."""
+        a = self.ctx.tool_pose_at(self.hand, g.names, g.start)
+        b = self.ctx.tool_pose_at(self.hand, g.names, goal)
+        path = [g.start]
+        try:
+            for k in range(1, n):
+                pose = (lerp(a[0], b[0], k / n), slerp(a[1], b[1], k / n))
+                q = self.solve(g, pose, path[-1], True, waist)
+                if q is None or max(abs(x - y) for x, y in zip(q, path[-1])) > JUMP_RAD:
+                    return None
+                path.append(q)
+            path.append(goal)
+            if max(abs(x - y) for x, y in zip(path[-1], path[-2])) > JUMP_RAD:
+                return None
+            ok = all(_free_segment(valid, p, q) for p, q in zip(path, path[1:]))
+            return path if ok else None
+        finally:
+            valid.set(g.now)
+
+
 def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
     """Bring the held drink's lip over the target's contain box and tilt it there, then tilt back."""
     rec = Recorder("PourObject", opts)
@@ -360,15 +383,21 @@ def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: boo
                 continue
             g = search.group(waist)
             jn, start = g.names, g.start
-            res = plan_path(ctx, rec, jn, ctx.validity(jn, held=[held], max_tilt=tilt_now + CARRY_TILT),
-                            start, [tilt[0]], len(rec.queries))
-            if not res.ok:
-                reason = res.reason
-                continue
+            upright = ctx.validity(jn, held=[held], max_tilt=tilt_now + CARRY_TILT)
+            way = None if baseline else search.carry(g, tilt[0], waist, upright)
+            rec.checks += upright.checks
+            if way is None:  # the straight way is blocked: search
+                res = plan_path(ctx, rec, jn, upright, start, [tilt[0]], len(rec.queries))
+                if not res.ok:
+                    reason = res.reason
+                    continue
+                way = list(res.path)
             vel = ctx.velocity(jn)
-            steps = [lift_step, timed(ctx, jn, res.path, vel, slow=ARM_SPEED),
+            steps = [lift_step, timed(ctx, jn, way, vel, slow=ARM_SPEED),
                      Step("move", steady(jn, tilt, POUR_TILT_S, flow_weights(angles))), Step("wait", seconds=POUR_WAIT_S),
                      timed(ctx, jn, list(reversed(tilt)), vel, slow=SLOW)]
+            rec.checks += sum(gr.valid.checks for gr in search.groups.values())
             return rec.done(steps, pour_point=tuple(float(v) for v in top), into=dest.name, turn=float(turn), lip=lip,
                             waist=waist, skew=float(skew), joints=jn)
+    rec.checks += sum(gr.valid.checks for gr in search.groups.values())
     return rec.fail(reason)
