@@ -1,19 +1,22 @@
 """The PourObject behavior: bring the held drink's spout over the target's opening and tilt it there.
 
 The pour is a rotation about a horizontal axis through the spout's lip, the lip held above the
-target's contain box a little short of its centre (at full tilt the drink leaves the opening just
-behind the lip). The tilt starts from a pre-pour pose already tipped by :data:`PRE_TILT` (what a
-carried drink may lean anyway), so the held container hangs beside the target rather than high
-above it: the lip only needs the clearance that keeps the container's body off the target's rim
-(:func:`clearance`). The hand is wider than the body it holds, so each step of the tilt is checked
-for collisions as it is made; a step that touches the target is lifted a little (the lip comes
-down again on the next steps), up to a bound, and never while the drink runs out.
+target's contain box a little short of its centre (the stream leaves ahead of the lip and runs on).
+The tilt is measured from upright (a carton may hang tipped in the hand) and starts from a pre-pour
+pose already tipped by :data:`PRE_TILT`, so the held container hangs beside the target rather than
+high above it: the lip only needs the clearance that keeps the container's body off the target's
+rim (:func:`clearance`). The hand is wider than the body it holds, so each step of the tilt is
+checked for collisions as it is made (the joint segment between steps too, with a middle waypoint
+where joint interpolation strays); a step that touches something is lifted a little (the lip
+comes down again on the next steps), up to a bound, and hardly at all while the drink runs. The
+tilt slows down while the drink runs out: a fast stream overshoots the far rim.
 
 Candidate pour poses vary the pour direction (a turn about the vertical: from which side of the
-target the drink comes), the lip height and whether the waist helps; the most natural comes first
-(the spout turned to face the target from where the hand holds it, the arm alone). The first one
-whose tilt is continuous, collision free and keeps the lip over the opening, and which OMPL reaches
-from the lifted pose, is taken.
+target the drink comes), a skew of the tip direction away from the spout (a wrist roll: the arm
+cannot pitch a carton it holds from behind far enough) and whether the waist helps (the other hand
+then keeps its place: leaning, it would swing into what stands on the table); the most natural
+comes first. The first one whose whole tilt is continuous, collision free and keeps the lip over
+the opening is carried to: the straight way first, OMPL when that is blocked.
 """
 
 from __future__ import annotations
