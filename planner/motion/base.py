@@ -363,25 +363,30 @@ def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | No
             continue
         if world is None or held:
             continue  # a door handle stays held
-        names = arm_joints(hand)
-        q, home = ctx.joint_positions(names), ctx.home(names)
-        if max(abs(a - b) for a, b in zip(q, home)) < STOWED:
+        if max(abs(a - b) for a, b in zip(ctx.joint_positions(arm_joints(hand)), ctx.home(arm_joints(hand)))) < STOWED:
             continue
-        valid = ctx.validity(names)
-        res = None
         pose = ctx.tool_pose(hand)
         axis = matrix_from_quat(pose[1])[:, 2]
-        # out of the handle it let go: back along the approach axis (or level, or up), then home
+        # out of the handle it let go: back along the approach axis (or level, or up), then home; an arm
+        # wound near a joint limit by a door's arc may need the waist for the first straight centimetres
         moves = [axis * -0.10, axis * -0.15, np.array([-axis[0], -axis[1], 0.0]) * 0.1, np.array([0.0, 0.0, 0.06]), axis * -0.05, None]
-        for dv in moves:
-            back = [q] if dv is None else cartesian_path(ctx, hand, names, q, pose, (tuple(np.asarray(pose[0]) + dv), pose[1]), n=4)
-            if back is None:
-                continue
-            with valid.preserved():
-                if not valid(back[-1]):
+        res = None
+        for waist in (False, True):
+            names = arm_joints(hand, waist)
+            q, home = ctx.joint_positions(names), ctx.home(names)
+            valid = ctx.validity(names)
+            for dv in moves:
+                back = [q] if dv is None else cartesian_path(ctx, hand, names, q, pose, (tuple(np.asarray(pose[0]) + dv), pose[1]),
+                                                             n=4, use_waist=waist)
+                if back is None:
                     continue
-            res = plan_path(ctx, rec, names, valid, back[-1], [home], len(rec.queries))
-            if res.ok:
+                with valid.preserved():
+                    if not valid(back[-1]):
+                        continue
+                res = plan_path(ctx, rec, names, valid, back[-1], [home], len(rec.queries))
+                if res.ok:
+                    break
+            if res is not None and res.ok:
                 break
         if res is None or not res.ok:
             return None
