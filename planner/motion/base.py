@@ -18,6 +18,8 @@ from planner.motion.arm import _centre, riders
 BASE_HALF = (0.25, 0.23)  # the base's footprint (half sizes, m) as the 2D map sees it
 BASE_CLEARANCE = 0.03
 WORK_GAP = 0.3  # room between the base and a floor-standing target, for the arms to work in
+HAND_REACH_M = 0.46  # a held-out hand served from where the base centre is at most this far (horizontally)
+PERSON_MARGIN = 0.12  # ... but only this much from a person whose held-out hand is served
 BASE_HEIGHT = 0.35  # objects whose box starts above this pass over the base (things on tables)
 DOOR_GAP = 0.2  # room between the base and a closed door: the hands at home reach 0.18 m past the base, the handle must stay in reach
 DOOR_CLOSED = math.radians(10.0)
@@ -437,8 +439,10 @@ def _carry_clear(valid: Callable[[Sequence[float]], bool], rects: Sequence[tuple
     if not rects:
         return valid
     carried = {r[0] for r in rects}
-    others = [o for o in (*msg.static_objects, *msg.dynamic_objects, *([msg.target_object] if msg.target_object else []))
-              if o.name not in carried]
+    # a person holding a hand out for it: what is carried goes to that hand, over the person's bounds
+    # (the held-out arm); the base's own map keeps it off the body
+    target = [msg.target_object] if msg.target_object and msg.goal_name != "person_hand" else []
+    others = [o for o in (*msg.static_objects, *msg.dynamic_objects, *target) if o.name not in carried]
     checks = []
     for _, ox, oy, hx, hy, z0, z1 in rects:
         near = [(o.box[0][0], o.box[0][1], o.box[1][0], o.box[1][1]) for o in others
@@ -577,12 +581,20 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
     if tgt is not None and tgt.box[0][2] < BASE_HEIGHT and tgt.box[1][2] > HAND_HEIGHT:
         # standing on the floor and taller than the hands reach over (a person, a fridge): leave room to work
         g = WORK_GAP if tgt.hinge is None else DOOR_GAP if closed_door_handle(tgt) is not None else OPEN_GAP
+        if msg.goal_name == "person_hand":  # the work is at the held-out hand, not at the body: only a personal margin
+            g = PERSON_MARGIN
         own = _split_door(tgt)
         b0 = own[0]
+        if msg.goal_name == "person_hand" and tgt.footprint is not None and tgt.hinge is None:
+            b0 = tgt.footprint  # the body, not its bounds with the held-out arm (the map has the footprint too)
         grown = [b for b in boxes if b != b0] + [(b0[0] - g, b0[1] - g, b0[2] + g, b0[3] + g)]
         goal_valid = base_validity(grown, tall=leaves)
         if valid is carrying:
             goal_valid = _carry_clear(goal_valid, rects, msg)
+    any_stand = goal_valid
+    if msg.goal_name == "person_hand" and msg.goal_position is not None:  # the held-out hand within the arm's easy reach
+        hx, hy = msg.goal_position.xyz[0], msg.goal_position.xyz[1]
+        goal_valid = lambda q: math.hypot(q[0] - hx, q[1] - hy) <= HAND_REACH_M and any_stand(q)  # noqa: E731
     offer_valid = goal_valid
     if msg.person_reach:  # a handover follows: the person's hand out in front, not over the base
         goal_valid = _handover_room(goal_valid, msg.person_reach, HANDOVER_M + _held_off_centre(ctx, msg))
