@@ -53,6 +53,7 @@ FLOW_RAISE_M = 0.015  # the most a step may be raised once the drink runs
 OTHER_HAND = {"left_hand": "right_hand", "right_hand": "left_hand"}
 JUMP_RAD = 0.6  # a larger joint change between two tilt steps is a branch flip, not a tilt
 CHECK_RAD = 0.02  # joint spacing of the collision checks along the tilt
+LIFTS_M = (LIFT_M, 0.05, 0.035)  # straight lifts off the table tried, the usual one first
 CARRY_STEPS = 8  # IK waypoints of the straight carry to the pre-pour pose
 
 
@@ -357,14 +358,18 @@ def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: boo
     # the target's rim (its wall around the contain box) lies this far behind the lip
     reach = half + 0.01 - POUR_BACK + RIM_MARGIN
     names = arm_joints(hand)
-    lifted = lift(ctx, rec, msg, hand, names, held)
+    lifted, rise = None, 0.0
+    for rise in LIFTS_M:  # a carton taken high may meet the arm above it before the full lift
+        lifted = lift(ctx, rec, msg, hand, names, held, rise)
+        if lifted is not None:
+            break
     if lifted is None:
         return rec.fail("cannot lift the object off its support")
     q_up = tuple(lifted[-1])
     with ctx.assume(names, q_up, {}):
         tool = ctx.tool_pose(hand)
-    src_up = replace(src, pose=replace(src.pose, xyz=(src.pose.xyz[0], src.pose.xyz[1], src.pose.xyz[2] + LIFT_M)))
-    geo = TiltGeometry.of(src_up, lip_w + np.array([0.0, 0.0, LIFT_M]), top, reach, tool)
+    src_up = replace(src, pose=replace(src.pose, xyz=(src.pose.xyz[0], src.pose.xyz[1], src.pose.xyz[2] + rise)))
+    geo = TiltGeometry.of(src_up, lip_w + np.array([0.0, 0.0, rise]), top, reach, tool)
     search = _Search(ctx, hand, held, geo, half, q_up, {})
     # most natural first: the spout turned to face the target from where the hand holds the drink
     prefer = wrap_angle(yaw_of(top[:2] - np.asarray(tool[0][:2])) - yaw_of(geo.spout))
