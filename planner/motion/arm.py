@@ -8,7 +8,6 @@ Shared by the other behavior modules: joint groups, candidate ordering, the goal
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from typing import Any, Callable, Sequence
 
 import numpy as np
