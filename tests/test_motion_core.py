@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 import pybullet
 import pybullet_data
@@ -71,6 +72,32 @@ def test_free_straight_line_is_taken_and_seeded_runs_repeat(scene):
         assert a.ok and a.path == b.path
 
 
+def test_the_budget_is_checks_so_a_slow_machine_plans_the_same(scene):
+    c, robot, wall = scene
+    valid = make_body_validity_fn(c, robot, JOINTS, [wall])
+
+    def slow(q):  # the same checks, each 1.2 ms slower: a (very) loaded machine
+        t = time.perf_counter() + 1.2e-3
+        while time.perf_counter() < t:
+            pass
+        return valid(q)
+
+    opts = PlanOptions(straight_first=False, seed=7, time_limit=0.25)  # a budget of 1000 checks
+    with valid.preserved():
+        fast = plan_joints(_space(c, robot), valid, START, [GOAL], opts)
+        loaded = plan_joints(_space(c, robot), slow, START, [GOAL], opts)
+    assert fast.ok and loaded.ok
+    assert fast.path == loaded.path and fast.checks == loaded.checks
+    # no way round the wall in a narrow joint box: the check budget stops the search, not the
+    # (long) time limit (a search stopped by time would have spent tens of thousands of checks)
+    sp = _space(c, robot)
+    tight = JointSpace(sp.names, (-1.3, 0.55, -0.05, -1.05, -0.05, 0.75, -0.05), (1.3, 0.65, 0.05, -0.95, 0.05, 0.85, 0.05))
+    with valid.preserved():
+        short = plan_joints(tight, valid, START, [GOAL], PlanOptions(seed=7, time_limit=10.0, max_checks=400))
+    assert not short.ok and short.reason == "no path within the time limit"
+    assert 400 <= short.checks < 1600
+
+
 def test_goal_in_collision_and_no_path_are_reasons(scene):
     c, robot, wall = scene
     valid = make_body_validity_fn(c, robot, JOINTS, [wall])
@@ -122,7 +149,7 @@ def test_se2_rrtstar_goes_round_an_obstacle():
         x, y, _ = q
         return not (abs(x) < 0.3 and abs(y) < 1.0)
 
-    res = plan_se2((-2, -2, 2, 2), valid, (-1.0, 0.0, 0.0), (1.0, 0.0, math.pi / 2), PlanOptions(planner="rrtstar", time_limit=0.3, seed=1))
+    res = plan_se2((-2, -2, 2, 2), valid, (-1.0, 0.0, 0.0), (1.0, 0.0, math.pi / 2), PlanOptions(planner="rrtstar", time_limit=0.3, max_checks=20000, seed=1))
     assert res.ok and res.status == "exact"
     assert _dense_ok(valid, res.path, step=0.01)
     assert res.path[-1][:2] == (1.0, 0.0)

@@ -42,7 +42,8 @@ class PlanOptions:
     """How to plan: planner, budget, straight-line try, simplification, check resolution."""
 
     planner: str = "rrtconnect"  # a key of PLANNERS
-    time_limit: float = 0.5  # s, the planner's budget for one query
+    time_limit: float = 0.5  # s, the planner's budget for one query on an unloaded machine (see max_checks)
+    max_checks: int = 0  # the budget in validity checks (0: time_limit x CHECKS_PER_S); stops the planner
     straight_first: bool = True  # try the straight segment start -> goal before sampling
     simplify: str = "reduce"  # none | reduce (reduceVertices) | shortcut (+ shortcutPath) | full
     resolution: float = 0.0025  # motion check step as a fraction of the space's extent
@@ -67,6 +68,26 @@ class PathResult:
             "goal_invalid": "goal in collision",
             "timeout": "no path within the time limit",
         }.get(self.status, "")
+
+
+# A sampling planner stops after a number of validity checks, not after a number of seconds: on a
+# loaded machine a time limit cut the same seeded query short (a trial failed in a batch and
+# passed alone). The checks a second buys here unloaded turn time limits into check budgets; the
+# wall clock still stops a query at WALL_FACTOR x its time limit, so nothing hangs.
+CHECKS_PER_S = 4000
+WALL_FACTOR = 6.0
+
+
+def check_budget(opts: "PlanOptions") -> int:
+    """The validity checks a sampling planner may spend on one query."""
+    return opts.max_checks if opts.max_checks > 0 else max(50, int(opts.time_limit * CHECKS_PER_S))
+
+
+def _solve(ss: og.SimpleSetup, counter: "_Counter", opts: "PlanOptions") -> None:
+    budget = check_budget(opts)
+    spent = ob.PlannerTerminationCondition(lambda: counter.n >= budget)
+    wall = ob.timedPlannerTerminationCondition(opts.time_limit * WALL_FACTOR)
+    ss.solve(ob.plannerOrTerminationCondition(spent, wall))
 
 
 def _rrtconnect(si: ob.SpaceInformation) -> ob.Planner:
@@ -192,7 +213,7 @@ def plan_joints(
         goal.addState(gs)
     ss.setGoal(goal)
     ss.setPlanner(PLANNERS[opts.planner](si))
-    ss.solve(opts.time_limit)
+    _solve(ss, counter, opts)
     if not ss.haveExactSolutionPath():
         return PathResult(False, (), time.perf_counter() - t0, "timeout", counted[0] + counter.n)
     path = ss.getSolutionPath()
@@ -259,7 +280,7 @@ def plan_se2(
         obj.setCostThreshold(ob.Cost(opts.cost_threshold))
         ss.setOptimizationObjective(obj)
     ss.setPlanner(PLANNERS[opts.planner](si))
-    ss.solve(opts.time_limit)
+    _solve(ss, counter, opts)
     if not ss.haveExactSolutionPath():
         return PathResult(False, (), time.perf_counter() - t0, "timeout", counted[0] + counter.n)
     path = ss.getSolutionPath()
