@@ -13,10 +13,9 @@ def _cmd_bench_motion(args: argparse.Namespace) -> int:
 
     if args.trials < 1:
         raise StampError("--trials must be at least 1")
-    cases = [int(c) for c in args.cases.split(",")] if args.cases else list(bench_motion.CASES)
-    unknown = [c for c in cases if c not in bench_motion.CASES]
-    if unknown:
-        raise StampError(f"no motion benchmark for case(s) {unknown} (have {sorted(bench_motion.CASES)})")
+    from planner.bench_cases import parse_cases
+
+    cases = parse_cases(args.cases) if args.cases else list(bench_motion.CASES)  # "1-8", "1,3,5"
     data = bench_motion.bench(args.trials, cases)
     bench_motion.print_table(data)
     if args.json:

@@ -46,6 +46,7 @@ class RunOptions:
     max_retries: int = 3
     noise: float = 0.0  # perception noise scale
     faults: Mapping[str, Any] = field(default_factory=dict)
+    shadow_baseline: bool = False  # also plan every motion with the plain baseline (stamp bench motion)
 
 
 def knowledge_manager(kb: str | None = None, rules: str | None = None) -> Any:
@@ -173,6 +174,9 @@ class RobotPort:
         self.world = world
         self.options = options
         self.behaviors = BehaviorManager(world, PlanOptions(seed=options.seed))
+        # the benchmark's comparison: the same message, the same state, planned by plain OMPL too
+        self.baseline = BehaviorManager(world, PlanOptions(seed=options.seed), baseline=True) if options.shadow_baseline else None
+        self.motion_log: list[dict[str, Any]] = []
         self.injector = injector
         self.metrics: dict[str, float] = {}
         self._n = 0
@@ -192,7 +196,10 @@ class RobotPort:
 
     def plan_motion(self, action: PrimitiveAction, values: Mapping[str, Any]) -> MotionOutcome:
         msg = values["message"]
+        plain = self.baseline.plan(msg, seed=self.options.seed) if self.baseline is not None else None
         res = self.behaviors.plan(msg, seed=self.options.seed)
+        if plain is not None:
+            self.motion_log.append({"primitive": action.atom, "stamp": _motion_figures(res), "baseline": _motion_figures(plain)})
         return MotionOutcome(res.ok, res.planning_time, res.reason, res, msg.as_dict())
 
     def execute(self, action: PrimitiveAction, motion: MotionOutcome) -> ExecOutcome:
@@ -205,6 +212,13 @@ class RobotPort:
     def between_actions(self, index: int, action: PrimitiveAction) -> None:
         if self.injector is not None:
             self.injector.before(index, action.name, action.args)
+
+
+def _motion_figures(res: Any) -> dict[str, Any]:
+    """One behavior's planning of one primitive, as plain numbers."""
+    return {"ok": bool(res.ok), "seconds": res.planning_time, "checks": res.checks, "reason": res.reason,
+            "check_seconds": sum(q.seconds for q in res.queries), "queries": len(res.queries),
+            "queries_ok": sum(q.ok for q in res.queries)}
 
 
 # --------------------------------------------------------------------------- entry points -------
@@ -272,6 +286,8 @@ def run_command(command: str, options: RunOptions = RunOptions(), trace: Callabl
         )
         rec = machine.run()
         out = _outcome(command, options, rec)
+        if options.shadow_baseline:
+            out["motion_log"] = robot.motion_log
         out["timings"]["total"] = time.perf_counter() - t0
         if options.gif:
             Path(options.gif).parent.mkdir(parents=True, exist_ok=True)

@@ -1,11 +1,12 @@
 """``stamp bench motion``: motion planning per case, stamp's behaviors against plain OMPL on the same queries.
 
-Each trial builds the case's scene with seeded randomized poses and runs the case's motion
-primitives in order; at every primitive the same state is planned twice, by the behavior manager
-(straight line first, ordered candidates) and by the baseline (RRTConnect only, candidates as
-generated), and the behavior manager's plan is executed to reach the next state. Reported per
-case: median/p90 of the summed motion planning time, collision checks per second, the rate of
-successful planner queries and of whole cases.
+Each trial runs a paper case end to end through the system (its scenario file
+``tests/scenarios/caseN_*.toml``, seeded randomized poses): the plan, the constraints and the
+re-plans come from the ontology and the rules, as in ``stamp run``. At every GetMotion the same
+message in the same state is planned twice, by the behavior manager (straight line first, ordered
+candidates) and by the baseline (RRTConnect only, candidates as generated); the behavior
+manager's plan is the one executed. Reported per case: median/p90 of the summed motion planning
+time, collision checks per second, the rate of successful planner queries and of whole runs.
 """
 
 from __future__ import annotations
@@ -14,33 +15,11 @@ import json
 import platform
 import statistics
 import time
+from pathlib import Path
 from typing import Any, Sequence
 
-from planner.motion.manager import BehaviorManager, world_view
-from planner.motion.message import build_message
-from planner.motion.ompl_backend import PlanOptions
-
-# The primitive sequences of the paper's cases (DESIGN.md Table 1, as `stamp plan` gives them), with
-# the constraints the rules infer; case 7 covers its fridge-opening part only, case 8 is not covered.
-CASES: dict[int, dict[str, Any]] = {
-    1: {"scene": "cup_table", "steps": [("approach_arm", ["right_hand", "obj_cup"], []), ("close_hand", ["right_hand", "obj_cup"], []),
-                                         ("transfer_object", ["right_hand", "obj_cup", "obj_human"], [])]},
-    2: {"scene": "cup_table", "steps": [("approach_arm", ["right_hand", "obj_cup"], [("affordance", "wrap")]), ("close_hand", ["right_hand", "obj_cup"], []),
-                                         ("transfer_object", ["right_hand", "obj_cup", "obj_human"], [("affordance", "grasp")])]},
-    3: {"scene": "cup_table", "steps": [("approach_arm", ["right_hand", "obj_cup"], []), ("close_hand", ["right_hand", "obj_cup"], []),
-                                         ("transfer_object", ["right_hand", "obj_cup", "obj_human"], [("robot_group", "dual_arm")])]},
-    4: {"scene": "cup_table", "extend": ("obj_human", "right"),
-        "steps": [("approach_arm", ["right_hand", "obj_cup"], []), ("close_hand", ["right_hand", "obj_cup"], []),
-                  ("transfer_object", ["right_hand", "obj_cup", "obj_human"], [("goal_position", "person_hand")])]},
-    5: {"scene": "drinks_table", "steps": [("approach_arm", ["right_hand", "obj_coffee", "obj_table"], []), ("close_hand", ["right_hand"], []),
-                                            ("pour_object", ["right_hand", "obj_coffee", "obj_mug", "obj_table"], [("target_object", "obj_mug")])]},
-    6: {"scene": "drinks_table", "steps": [("approach_arm", ["right_hand", "obj_juice", "obj_table"], []), ("close_hand", ["right_hand"], []),
-                                            ("pour_object", ["right_hand", "obj_juice", "obj_glass", "obj_table"], [("target_object", "obj_glass")])]},
-    # case 7's fridge part: go to the fridge, open it (the milk/juice relocation needs the task planner's re-plan)
-    7: {"scene": "kitchen_fridge", "steps": [("approach_base", ["obj_fridge"], []),
-                                              ("approach_arm", ["left_hand", "obj_fridge"], [("affordance", "door_handle")]),
-                                              ("close_hand", ["left_hand"], []), ("open_door", ["left_hand", "obj_fridge"], [])]},
-}
+SCENARIOS = Path(__file__).resolve().parents[2] / "tests" / "scenarios"
+CASES = tuple(range(1, 9))  # the paper's cases, each with its scenario file
 
 
 def scene_spec(scene: str) -> Any:
@@ -52,46 +31,29 @@ def scene_spec(scene: str) -> Any:
     return SceneSpec.from_dict(scene_description(load_scene_graph(kb_dir(), scene), scene))
 
 
-def _world(scene: str, seed: int, cache: dict[str, Any]) -> Any:
-    from sim.world import World
+def run_trial(case: int, seed: int, randomize: float = 1.0) -> dict[str, Any]:
+    """One seeded run of a case: per side (stamp, baseline) planning time, checks, queries, success."""
+    # the whole system drives the trial (a lazy import: the behavior manager does not need it)
+    from planner.runtime import RunOptions, run_command
+    from planner.scenario import find_case
 
-    if scene not in cache:
-        cache[scene] = scene_spec(scene)
-    return World(cache[scene], seed=seed, randomize=1.0)
-
-
-def run_trial(case: int, seed: int, cache: dict[str, Any]) -> dict[str, Any]:
-    """One seeded trial of a case: per-side planning time, checks, queries, success."""
-    spec = CASES[case]
-    world = _world(spec["scene"], seed, cache)
-    try:
-        if "extend" in spec:
-            world.set_person_hand(*spec["extend"], True)
-        out = {}
-        stamp = BehaviorManager(world, PlanOptions(seed=seed))
-        plain = BehaviorManager(world, PlanOptions(seed=seed), baseline=True)
-        sides = {"stamp": stamp, "baseline": plain}
-        acc = {k: {"time": 0.0, "checks": 0, "check_time": 0.0, "queries": 0, "queries_ok": 0, "ok": True} for k in sides}
-        for name, args, cons in spec["steps"]:
-            msg = build_message(name, args, cons, world_view(world))
-            results = {}
-            for key, bm in sides.items():
-                r = bm.plan(msg)
-                a = acc[key]
-                a["time"] += r.planning_time
-                a["checks"] += r.checks
-                a["check_time"] += sum(q.seconds for q in r.queries)
-                a["queries"] += len(r.queries)
-                a["queries_ok"] += sum(q.ok for q in r.queries)
-                a["ok"] = a["ok"] and r.ok
-                results[key] = r
-            if not results["stamp"].ok or not stamp.execute(results["stamp"]).ok:
-                acc["stamp"]["ok"] = False
-                break
-        out.update(acc)
-        return out
-    finally:
-        world.close()
+    sc = find_case(SCENARIOS, case)
+    out = run_command(sc.command, RunOptions(scene=sc.scene, context=tuple(sc.context), seed=seed,
+                                             randomize=randomize, shadow_baseline=True))
+    acc = {k: {"time": 0.0, "checks": 0, "check_time": 0.0, "queries": 0, "queries_ok": 0, "ok": True}
+           for k in ("stamp", "baseline")}
+    for entry in out["motion_log"]:
+        for key, a in acc.items():
+            r = entry[key]
+            a["time"] += r["seconds"]
+            a["checks"] += r["checks"]
+            a["check_time"] += r["check_seconds"]
+            a["queries"] += r["queries"]
+            a["queries_ok"] += r["queries_ok"]
+            a["ok"] = a["ok"] and r["ok"]
+    acc["stamp"]["ok"] = bool(out["success"])  # the run reached its goal (re-plans included)
+    acc["stamp"]["primitives"] = len(out["motion_log"])
+    return acc
 
 
 def _summary(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
@@ -111,18 +73,17 @@ def _summary(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
 def bench(trials: int = 50, cases: Sequence[int] = tuple(CASES)) -> dict[str, Any]:
     """Run the benchmark; returns DESIGN.md's JSON object for ``kind = motion``."""
-    cache: dict[str, Any] = {}
     per_case = []
     t0 = time.perf_counter()
     for case in cases:
-        rows = [run_trial(case, seed, cache) for seed in range(trials)]
+        rows = [run_trial(case, seed) for seed in range(trials)]
         s = _summary([r["stamp"] for r in rows])
         b = _summary([r["baseline"] for r in rows])
         per_case.append({"case": case, "trials": trials, **s, "baseline": b})
     return {"kind": "motion", "machine": {"python": platform.python_version(), "platform": platform.platform(),
                                           "processor": platform.processor()},
             "per_case": per_case, "wall_s": time.perf_counter() - t0,
-            "cases_not_covered": sorted(set(range(1, 9)) - set(cases))}
+            "cases_not_covered": sorted(set(CASES) - set(cases))}
 
 
 def print_table(data: dict[str, Any]) -> None:
@@ -133,6 +94,25 @@ def print_table(data: dict[str, Any]) -> None:
         print(f"{r['case']:>4} {r['trials']:>6} {r['median_s']:>9.3f} {r['p90_s']:>7.3f} {r['success_rate']:>5.0%} "
               f"{r['checks_per_s']:>9.0f} {r['planner_success_rate']:>10.1%} | {b['median_s']:>10.3f} {b['success_rate']:>7.0%} "
               f"{b['planner_success_rate']:>9.1%}")
+    for line in target_lines(data):
+        print(line)
+
+
+MOTION_TARGET_S = 1.0  # issue 5: motion planning per case (the paper: 3.4-9.1 s)
+QUERY_TARGET = 0.99  # ... and the planner's success per query
+
+
+def target_lines(data: dict[str, Any]) -> list[str]:
+    """Issue 5's targets per case: met, or which figure misses."""
+    out = []
+    for r in data["per_case"]:
+        misses = []
+        if r["median_s"] > MOTION_TARGET_S:
+            misses.append(f"motion planning {r['median_s']:.2f} s > {MOTION_TARGET_S:g} s")
+        if r["planner_success_rate"] < QUERY_TARGET:
+            misses.append(f"planner queries {r['planner_success_rate']:.1%} < {QUERY_TARGET:.0%}")
+        out.append(f"case {r['case']}: " + ("targets met" if not misses else "MISSES " + "; ".join(misses)))
+    return out
 
 
 def write_json(data: dict[str, Any], path: str) -> None:
