@@ -16,6 +16,8 @@ from planner.runtime import RunOptions, knowledge_manager, run_command
 from sim.types import SceneSpec
 from sim.world import World
 
+from motion_steps import step as _step
+
 _SPECS: dict[str, SceneSpec] = {}
 
 
@@ -36,12 +38,6 @@ def _facts(w: World, name: str) -> dict[str, tuple]:
     return {f.args[1]: tuple(f.args[2:]) for f in w.perceive().where(name) if f.args[0] == "obj_human"}
 
 
-def _step(w: World, bm: BehaviorManager, name: str, args: list[str], cons=()):
-    res = bm.plan(build_message(name, args, list(cons), world_view(w)))
-    assert res.ok, f"{name}: {res.reason}"
-    ex = bm.execute(res)
-    assert ex.ok, f"{name}: {ex.message}"
-    return res
 
 
 def _states(w: World) -> tuple[str, ...]:

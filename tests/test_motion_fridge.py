@@ -9,8 +9,9 @@ import pytest
 
 from planner.motion.bench_motion import scene_spec
 from planner.motion.manager import BehaviorManager, world_view
-from planner.motion.message import build_message
 from sim.world import World
+
+from motion_steps import step as _step
 
 _SPEC: dict[str, object] = {}
 
@@ -21,12 +22,6 @@ def _world() -> World:
     return World(_SPEC["spec"], seed=0)  # type: ignore[arg-type]
 
 
-def _step(w: World, bm: BehaviorManager, name: str, args: list[str], cons=()):
-    res = bm.plan(build_message(name, args, list(cons), world_view(w)))
-    assert res.ok, f"{name}{args}: {res.reason}"
-    ex = bm.execute(res)
-    assert ex.ok, f"{name}{args}: {ex.message}"
-    return res
 
 
 def _open_fridge(w: World, bm: BehaviorManager, hand: str) -> None:
