@@ -78,7 +78,7 @@ def _cmd_perceive(args: argparse.Namespace) -> int:
     for f in facts:
         print(f + ".")
     states, why = _states(args, scene, facts)
-    print(f"% states inferred by rules/states.lp")
+    print("% states inferred by rules/states.lp")
     if states is None:
         print(f"% (no states: {why})")
     else:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import clingo
 from clingo import ast
 
 from planner.actions import ACTIONS_FILE, rule_file

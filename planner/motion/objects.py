@@ -21,7 +21,6 @@ from planner.motion.arm import (ARM_SPEED, SLOW, _centre, _ordered, _pose_chain,
 
 def _place_candidates(msg: BehaviorMessage, obj: ObjectMsg, baseline: bool) -> list[np.ndarray]:
     """Where the held object's centre may go: on the destination's support/contain box, or set aside."""
-    half_h = 0.5 * (obj.box[1][2] - obj.box[0][2])
     dest = msg.destination
     if dest is not None:
         aff = dest.affordance("support") or dest.affordance("contain")
