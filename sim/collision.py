@@ -12,7 +12,8 @@ from __future__ import annotations
 import contextlib
 import math
 from dataclasses import dataclass
-from typing import Any, Callable, Iterator, Sequence
+from collections import Counter
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 Validity = Callable[[Sequence[float]], bool]
 
@@ -116,6 +117,7 @@ class ValidityFn:
         held: Sequence[HeldBody] = (),
         margin: float = 0.0,
         max_tilt: float | None = None,
+        names: Mapping[int, str] | None = None,
     ) -> None:
         self.client = client
         self.robot = robot
@@ -125,6 +127,9 @@ class ValidityFn:
         self.margin = margin
         self.max_tilt = max_tilt  # rad: keep held bodies upright (None: any orientation)
         self.checks = 0
+        self.names = dict(names or {})  # body id -> scene name, for reporting what blocked
+        self.hits: Counter[str] = Counter()  # what the rejected configurations touched: scene names, "self", "tilt"
+        self.last_hit = ""
         self._held_ids = frozenset(h.body for h in self.held)
         moving: set[int] = set()
         for j in self.joints:
@@ -171,6 +176,7 @@ class ValidityFn:
             if other not in self.obstacles or other in skip:
                 continue
             if self._closest(body, other, m, link, olink):
+                self.last_hit = self.names.get(other, f"body{other}")
                 return True
         return False
 
@@ -191,9 +197,11 @@ class ValidityFn:
                     return True
                 for link in self.robot_links - h.touching_links:
                     if _overlaps(hb, boxes[link], self.margin) and self._closest(h.body, self.robot, self.margin, hl, link):
+                        self.last_hit = "self"
                         return True
         for a, b in self.self_pairs:
             if _overlaps(boxes[a], boxes[b], 0.0) and self._closest(self.robot, self.robot, 0.0, a, b):
+                self.last_hit = "self"
                 return True
         return False
 
@@ -201,8 +209,17 @@ class ValidityFn:
         self.checks += 1
         self.set(q)
         if self.max_tilt is not None and not self._upright():
+            self.last_hit = "tilt"
+            self.hits["tilt"] += 1
             return False
-        return not self.in_collision()
+        if self.in_collision():
+            self.hits[self.last_hit] += 1
+            return False
+        return True
+
+    def blockers(self, n: int = 3) -> tuple[str, ...]:
+        """The scene bodies the rejected configurations touched most often (most first): what blocked."""
+        return tuple(name for name, _ in self.hits.most_common() if name not in ("self", "tilt"))[:n]
 
     def _upright(self) -> bool:
         """Held bodies tilted no more than ``max_tilt`` from upright (an open cup keeps its drink)."""
@@ -217,13 +234,17 @@ class ValidityFn:
 
     @contextlib.contextmanager
     def preserved(self) -> Iterator["ValidityFn"]:
-        """Save the simulation state, and restore it after planning with this function."""
-        sid = self.client.saveState()
+        """Put the joints this function moves, and the bodies it carries, back where they were after
+        planning with it (the rest of the world it never moves)."""
+        joints = [self.client.getJointState(self.robot, j)[0] for j in self.joints]
+        held = [self.client.getBasePositionAndOrientation(h.body) for h in self.held]
         try:
             yield self
         finally:
-            self.client.restoreState(sid)
-            self.client.removeState(sid)
+            for j, v in zip(self.joints, joints):
+                self._reset(self.robot, j, v)
+            for h, (p, q) in zip(self.held, held):
+                self._reset_base(h.body, p, q)
 
 
 def held_body(client: Any, robot: int, link: int, body: int, touching: frozenset[int]) -> HeldBody:
@@ -244,6 +265,7 @@ def make_body_validity_fn(
     margin: float = 0.0,
     also_touching: Sequence[str] = (),
     max_tilt: float | None = None,
+    names: Mapping[int, str] | None = None,
 ) -> ValidityFn:
     """Validity function for any robot body: ``held`` lists (body id, link name carrying it).
 
@@ -264,7 +286,7 @@ def make_body_validity_fn(
         link = links[link_name]
         flange = parents.get(link, link)
         hb.append(held_body(client, robot, link, body, subtree(client, robot, flange) | extra))
-    return ValidityFn(client, robot, [jidx[n] for n in joint_names], obstacles, hb, margin, max_tilt)
+    return ValidityFn(client, robot, [jidx[n] for n in joint_names], obstacles, hb, margin, max_tilt, names)
 
 
 def make_validity_fn(
@@ -303,4 +325,5 @@ def make_validity_fn(
             raise ValueError(f"{name} is not held by a robot hand")
         pairs.append((world.body_id(name), TOOL_LINKS[hand]))
     touch = [TOOL_LINKS[h] for h in touching_hands]
-    return make_body_validity_fn(world.client, world.robot_id, joint_names, obstacles, pairs, margin, touch, max_tilt)
+    names = {b.id: name for name, b in world.bodies.items()}
+    return make_body_validity_fn(world.client, world.robot_id, joint_names, obstacles, pairs, margin, touch, max_tilt, names)

@@ -127,7 +127,7 @@ def close_hand(world: "World", hand: str) -> ExecResult:
     f1, f2 = touched(world, hand)
     both = sorted(f1 & f2)
     if both:
-        attach(world, hand, both[0])
+        attach(world, hand, both[0], touched_link(world, hand, both[0]))
         return ExecResult(True, used, f"holding {both[0]}")
     if f1 or f2:
         return ExecResult(True, used, f"only one finger touches {sorted(f1 | f2)[0]}: no grasp")
@@ -151,26 +151,43 @@ def open_hand(world: "World", hand: str) -> ExecResult:
     return ExecResult(True, used, "")
 
 
-def attach(world: "World", hand: str, obj: str) -> None:
-    """Steady ``obj`` in the robot's ``hand`` with a fixed constraint at their current relative pose."""
-    attach_to(world, hand, world.robot_id, world.robot.tool_link(hand), obj)
+def touched_link(world: "World", hand: str, obj: str) -> int:
+    """The link of ``obj`` the hand's fingers touch (a door's, for its handle; -1 for a one-piece body)."""
+    links: dict[int, int] = {}
+    body = world.body_id(obj)
+    for finger in world.robot.finger_links(hand):
+        for pt in world.client.getClosestPoints(world.robot_id, body, TOUCH_M, linkIndexA=finger):
+            links[pt[4]] = links.get(pt[4], 0) + 1
+    return max(sorted(links), key=lambda k: links[k]) if links else -1
 
 
-def attach_to(world: "World", key: str, body: int, link: int, obj: str) -> None:
-    """Fix ``obj`` to ``link`` of ``body`` (a robot tool, a person's hand) where it is now; ``world.grasps[key]``."""
+def attach(world: "World", hand: str, obj: str, link: int = -1) -> None:
+    """Steady ``obj`` (its ``link``: a door by its handle) in the robot's ``hand`` with a fixed constraint
+    at their current relative pose."""
+    attach_to(world, hand, world.robot_id, world.robot.tool_link(hand), obj, link)
+
+
+def attach_to(world: "World", key: str, body: int, link: int, obj: str, obj_link: int = -1) -> None:
+    """Fix ``obj`` (or its link ``obj_link``) to ``link`` of ``body`` (a robot tool, a person's hand) where
+    it is now; ``world.grasps[key]``."""
     c = world.client
     if link == -1:
         lp, lq = c.getBasePositionAndOrientation(body)
     else:
         s = c.getLinkState(body, link, computeForwardKinematics=True)
         lp, lq = s[4], s[5]  # link frame (= the constraint's parent frame for links)
-    op, oq = c.getBasePositionAndOrientation(world.body_id(obj))  # constraint frames are inertial frames
+    oid = world.body_id(obj)
+    if obj_link == -1:
+        op, oq = c.getBasePositionAndOrientation(oid)  # constraint frames are inertial frames
+    else:
+        op, oq = c.getLinkState(oid, obj_link, computeForwardKinematics=True)[:2]  # the link's centre of mass frame
     rel_p, rel_q = bullet.multiply(*bullet.invert(lp, lq), op, oq)
-    cid = c.createConstraint(body, link, world.body_id(obj), -1, bullet.JOINT_FIXED, (0, 0, 0), rel_p, (0, 0, 0), rel_q, (0, 0, 0, 1))
+    cid = c.createConstraint(body, link, oid, obj_link, bullet.JOINT_FIXED, (0, 0, 0), rel_p, (0, 0, 0), rel_q, (0, 0, 0, 1))
     c.changeConstraint(cid, maxForce=GRASP_MAX_FORCE)
     world.grasps[key] = (obj, cid)
     world.grasp_rel[key] = (rel_p, rel_q)
     world.grasp_parent[key] = (body, link)
+    world.grasp_link[key] = obj_link
 
 
 def release(world: "World", hand: str) -> None:
@@ -178,6 +195,7 @@ def release(world: "World", hand: str) -> None:
     g = world.grasps.pop(hand, None)
     world.grasp_rel.pop(hand, None)
     world.grasp_parent.pop(hand, None)
+    world.grasp_link.pop(hand, None)
     if g is not None:
         world.client.removeConstraint(g[1])
 
@@ -185,8 +203,8 @@ def release(world: "World", hand: str) -> None:
 def carry_held(world: "World") -> None:
     """After teleporting joints, put each object the robot holds back at its pose relative to the hand."""
     for hand, (obj, _) in world.grasps.items():
-        if hand not in TOOL_LINKS:  # held by a person: the robot's joints do not move it
-            continue
+        if hand not in TOOL_LINKS or world.grasp_link.get(hand, -1) != -1:
+            continue  # held by a person, or a link of a fixed body (a door): the robot's joints do not carry it
         rel_p, rel_q = world.grasp_rel[hand]
         p, q = bullet.multiply(*world.tool_pose(hand), rel_p, rel_q)
         world.client.resetBasePositionAndOrientation(world.body_id(obj), p, q)

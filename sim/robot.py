@@ -14,7 +14,7 @@ from typing import Any, Sequence
 
 from sim import bullet
 from sim.errors import SimAssetError
-from sim.types import ARM_JOINTS, BASE_JOINTS, FINGER_JOINTS, TOOL_LINKS, WAIST_JOINTS
+from sim.types import ARM_JOINTS, BASE_JOINTS, FINGER_JOINTS, TOOL_LINKS, WAIST_JOINTS, HandGeometry
 
 URDF = Path(__file__).resolve().parent / "assets" / "robot" / "stamp_robot.urdf"
 
@@ -102,6 +102,33 @@ class Robot:
         side = hand.split("_")[0]
         return frozenset(i for n, i in self.link_index.items() if n.startswith(f"{side}_wrist") or n.startswith(f"{side}_finger") or n == f"{side}_tool")
 
+    def hand_geometry(self, hand: str) -> HandGeometry:
+        """The gripper's palm and open finger pads in the tool frame, from the model's collision boxes."""
+        names = FINGER_JOINTS[hand]
+        saved = self.joint_positions(names)
+        self.set_joint_positions(names, [self.limits[n][1] for n in names])  # open
+        try:
+            tp, tq = self.link_pose(self.tool_link(hand))
+            inv = self.c.invertTransform(tp, tq)
+
+            def box(link: int) -> tuple[Vec, Vec]:
+                shape = self.c.getCollisionShapeData(self.id, link)[0]
+                lp, lq = self.link_pose(link)
+                # the shape's frame in the link's (centre of mass) frame, then in the tool frame
+                wp, wq = self.c.multiplyTransforms(lp, lq, shape[5], shape[6])
+                cp, cq = self.c.multiplyTransforms(inv[0], inv[1], wp, wq)
+                m = self.c.getMatrixFromQuaternion(cq)
+                size = tuple(abs(m[3 * r]) * shape[3][0] + abs(m[3 * r + 1]) * shape[3][1] + abs(m[3 * r + 2]) * shape[3][2]
+                             for r in range(3))
+                return tuple(cp), size
+
+            pads = tuple(box(self.joint_index[n]) for n in names)
+            palm = box(self.link_index[f"{hand.split('_')[0]}_wrist"])
+        finally:
+            self.set_joint_positions(names, saved)
+        inner = [abs(c[1]) - s[1] / 2 for c, s in pads]
+        return HandGeometry(sum(inner), pads, palm)  # type: ignore[arg-type]
+
     # --- state ----------------------------------------------------------------------------------
     def joint_positions(self, names: Sequence[str]) -> tuple[float, ...]:
         """Current positions of the named joints."""
@@ -161,7 +188,7 @@ class Robot:
         saved = self.joint_positions(self.movable)
         damping = [0.05 if n in chain else 100.0 for n in self.movable]  # high damping keeps non-chain joints still
         start = self.joint_positions(chain)
-        tries = [start, *[tuple(s) for s in seeds], *self._builtin_seeds(chain)]
+        tries = [start, *[tuple(s) for s in seeds], *self.builtin_seeds(chain)]
         link = self.tool_link(hand)
         reference = tuple(seeds[0]) if seeds else start  # with seeds, answers nearest seeds[0] are preferred
         best: tuple[float, ...] | None = None
@@ -180,9 +207,9 @@ class Robot:
                     vals = {n: sol[k] for k, n in enumerate(self.movable)}
                     q = tuple(min(max(vals[n], self.limits[n][0]), self.limits[n][1]) for n in chain)
                     self.set_joint_positions(chain, q)
-                    if self._reached(link, target_pos, target_orn, pos_tol * 0.3, orn_tol * 0.3):
+                    if self.reached(link, target_pos, target_orn, pos_tol * 0.3, orn_tol * 0.3):
                         break
-                if self._reached(link, target_pos, target_orn, pos_tol, orn_tol):
+                if self.reached(link, target_pos, target_orn, pos_tol, orn_tol):
                     q = self.joint_positions(chain)
                     jump = max(abs(a - b) for a, b in zip(q, reference))
                     if best is None or jump < best_jump:
@@ -193,7 +220,7 @@ class Robot:
             self.set_joint_positions(self.movable, saved)
         return best
 
-    def _reached(self, link: int, pos: Sequence[float], orn: Sequence[float] | None, pos_tol: float, orn_tol: float) -> bool:
+    def reached(self, link: int, pos: Sequence[float], orn: Sequence[float] | None, pos_tol: float, orn_tol: float) -> bool:
         p, q = self.link_pose(link)
         if math.dist(p, pos) > pos_tol:
             return False
@@ -202,7 +229,7 @@ class Robot:
         dot = abs(sum(a * b for a, b in zip(q, orn)))
         return 2.0 * math.acos(min(1.0, dot)) <= orn_tol
 
-    def _builtin_seeds(self, chain: Sequence[str]) -> list[tuple[float, ...]]:
+    def builtin_seeds(self, chain: Sequence[str]) -> list[tuple[float, ...]]:
         """Seeds spread over the arm's typical working postures (deterministic)."""
         arm_seeds = [HOME_ARM, (0.9, 0.1, 0.0, 1.0, 0.0, 0.0), (1.2, 0.3, -0.8, 1.2, 0.8, 0.3), (0.6, 0.4, 0.8, 1.6, -0.8, -0.4),
                      (1.5, 0.0, 0.0, 0.5, 0.0, 0.5), (0.3, 0.6, -1.2, 2.0, 1.2, 0.0),

@@ -8,6 +8,7 @@ and perception leaves it as :class:`Percepts`: integer-valued facts whose names 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -68,6 +69,8 @@ class AffordanceBox:
     pose: Pose
     size: Vec3
     part: str = ""  # the shape part it moves with ("" = the body's base), e.g. the door for a door handle
+    holdable: bool = False  # a hand closes on it (kb: stamp:handGrasp on its class)
+    round: bool = False  # the box bounds a body round about the box's z axis (kb: stamp:boxRound)
 
 
 @dataclass(frozen=True)
@@ -87,6 +90,20 @@ class BodySpec:
     door_angle: float | None = None  # rad, for bodies with a door joint
     extends_hand: str | None = None  # "left" / "right" for a person
     extra: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Spread:
+    """How far the seeded randomization moves a scene's start poses (at randomize = 1): each movable
+    object by up to ``pos_m`` in x and y and ``yaw_rad`` about the vertical, each person by ``person_m``."""
+
+    pos_m: float = 0.03
+    yaw_rad: float = 0.13962634015954636  # 8 degrees
+    person_m: float = 0.0
+
+
+# named spreads (``--spread NAME``): the trials' usual one, and a wide one for robustness benches
+SPREADS = {"default": Spread(), "wide": Spread(0.08, 0.5235987755982988, 0.15)}
 
 
 @dataclass(frozen=True)
@@ -139,7 +156,8 @@ class SceneSpec:
                     )
                 )
             affs = tuple(
-                AffordanceBox(a["name"], a["kind"], Pose.from_dict(a.get("pose", {})), tuple(a["size"]), a.get("part", ""))  # type: ignore[arg-type]
+                AffordanceBox(a["name"], a["kind"], Pose.from_dict(a.get("pose", {})), tuple(a["size"]), a.get("part", ""),  # type: ignore[arg-type]
+                              bool(a.get("holdable", False)), bool(a.get("round", False)))
                 for a in b.get("affordances", ())
             )
             bodies.append(
@@ -162,6 +180,83 @@ class SceneSpec:
         r = d.get("robot", {})
         robot = RobotSpec(r.get("name", "robot"), tuple(r.get("base", (0.0, 0.0, 0.0))), r.get("urdf"))  # type: ignore[arg-type]
         return SceneSpec(d["name"], tuple(bodies), robot)
+
+
+# --- what the perception manager reports, as plain float data (world frame, metres, radians) ---------
+@dataclass(frozen=True)
+class Pose6D:
+    """Position (m) and roll-pitch-yaw (rad) in the world frame; ``quat`` (x, y, z, w) the same orientation
+    exactly, when perception gives it (roll-pitch-yaw lose it where the pitch is a right angle)."""
+
+    xyz: Vec3
+    rpy: Vec3 = (0.0, 0.0, 0.0)
+    quat: tuple[float, float, float, float] | None = None
+
+    def __post_init__(self) -> None:
+        # a copy with other roll-pitch-yaw (dataclasses.replace) keeps no stale quaternion: the angles win
+        # unless they are the quaternion's own, at a right-angle pitch where they lose the orientation
+        if self.quat is not None and abs(abs(self.rpy[1]) - math.pi / 2) > 1e-3 and not _same_rotation(self.rpy, self.quat):
+            object.__setattr__(self, "quat", None)
+
+
+@dataclass(frozen=True)
+class AffordanceMsg:
+    """One affordance part as perceived: its box's centre pose and full size in the world frame."""
+
+    name: str
+    kind: str  # contain, grasp, wrap, support, door_handle, ...
+    pose: Pose6D
+    size: Vec3
+    holdable: bool = False  # a hand may close on it
+    round: bool = False  # round about its z axis (a cup's outside), not a box
+
+
+@dataclass(frozen=True)
+class ObjectMsg:
+    """An object: 6D pose, axis-aligned bounding box (world), affordances."""
+
+    name: str
+    pose: Pose6D
+    box: tuple[Vec3, Vec3]  # (min corner, max corner)
+    affordances: tuple[AffordanceMsg, ...] = ()
+    static: bool = False  # fixed furniture (table, fridge body), part of the 2D map
+    hinge: tuple[Vec3, Vec3] | None = None  # a door's hinge: a point on its axis and the axis (world)
+    door_angle: float | None = None  # rad, 0 = closed
+    footprint: tuple[float, float, float, float] | None = None  # xy box of the parts low enough to meet the base
+
+    def affordance(self, kind: str) -> AffordanceMsg | None:
+        """The first affordance of ``kind`` (or named ``kind``), if the object has one."""
+        for a in self.affordances:
+            if a.kind == kind or a.name == kind:
+                return a
+        return None
+
+
+@dataclass(frozen=True)
+class WorldView:
+    """What perception reports, as plain data (world frame, metres, radians)."""
+
+    objects: Mapping[str, "ObjectMsg"]
+    base: tuple[float, float, float]  # robot base x, y, yaw
+    tools: Mapping[str, Pose6D] = field(default_factory=dict)  # robot hand -> tool pose
+    holding: Mapping[str, str] = field(default_factory=dict)  # robot hand -> object it holds
+    person_hands: Mapping[str, Mapping[str, Vec3]] = field(default_factory=dict)  # person -> side -> hand position
+    extended: Mapping[str, str] = field(default_factory=dict)  # person -> side of the extended hand
+    door_angles: Mapping[str, float] = field(default_factory=dict)  # object -> door angle (rad)
+    person_reach: Mapping[str, Mapping[str, Vec3]] = field(default_factory=dict)  # person -> side -> held-out hand point
+    person_arc: Mapping[str, Mapping[str, tuple[Vec3, ...]]] = field(default_factory=dict)  # ... and lower along the arm's sweep
+
+
+def _same_rotation(rpy: Sequence[float], q: Sequence[float], tol: float = 1e-4) -> bool:
+    """Whether roll-pitch-yaw and a quaternion (x, y, z, w) are one rotation."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    a = (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr, sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+         -sp, cp * sr, cp * cr)
+    x, yq, z, w = q
+    b = (1 - 2 * (yq * yq + z * z), 2 * (x * yq - z * w), 2 * (x * z + yq * w), 2 * (x * yq + z * w), 1 - 2 * (x * x + z * z),
+         2 * (yq * z - x * w), 2 * (x * z - yq * w), 2 * (yq * z + x * w), 1 - 2 * (x * x + yq * yq))
+    return all(abs(u - v) < tol for u, v in zip(a, b))
 
 
 Term = int | str
@@ -221,6 +316,39 @@ class JointTrajectory:
     @property
     def duration(self) -> float:
         return self.times[-1] if self.times else 0.0
+
+
+@dataclass(frozen=True)
+class HandGeometry:
+    """A gripper's shape in its tool frame (z: approach, out of the palm along the fingers; y: closing),
+    read off the robot model with the fingers open: what a grasp sampler needs to keep the hand clear.
+
+    Boxes are (centre, full size) in the tool frame, metres.
+    """
+
+    opening: float  # the gap between the open finger pads
+    pads: tuple[tuple[Vec3, Vec3], ...]  # the open fingers
+    palm: tuple[Vec3, Vec3]
+
+    @property
+    def tip(self) -> float:
+        """How far the fingertips reach past the tool point along the approach."""
+        return max(c[2] + s[2] / 2 for c, s in self.pads)
+
+    @property
+    def pad_length(self) -> float:
+        return max(s[2] for _, s in self.pads)
+
+    @property
+    def pad_width(self) -> float:
+        """The pads' extent along the tool's x axis (across the closing plane)."""
+        return max(s[0] for _, s in self.pads)
+
+    @property
+    def palm_front(self) -> float:
+        """Where the palm's face is along the approach (negative: behind the tool point)."""
+        c, s = self.palm
+        return c[2] + s[2] / 2
 
 
 @dataclass(frozen=True)

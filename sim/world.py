@@ -37,13 +37,17 @@ from sim import bullet, execute, liquid, perception, render
 from sim.bodies import Built, build
 from sim.errors import SimError
 from sim.robot import Robot
-from sim.types import BodySpec, ExecResult, JointTrajectory, Percepts, SceneSpec
+from sim.types import BodySpec, ExecResult, JointTrajectory, Percepts, SceneSpec, Spread
 
 TIME_STEP = 1.0 / 240.0
 SETTLE_S = 0.4  # physics run once after building so objects and particles come to rest
-RANDOM_POS_M = 0.03  # randomize=1.0 moves each movable object up to 3 cm ...
-RANDOM_YAW_RAD = math.radians(8.0)  # ... and turns it up to 8 degrees about the vertical
+HELD_OFF_CENTRE_M = 0.12  # a hand this far (horizontally) from an object's frame holds it by a part at its edge
 Pose7 = tuple[tuple[float, ...], tuple[float, ...]]
+
+
+def _is_person(spec: BodySpec) -> bool:
+    """A body with sided parts (arms and hands) is a person."""
+    return any(p.side for p in spec.parts)
 
 
 def _to_box(p: Sequence[float], lo: Sequence[float], hi: Sequence[float]) -> float:
@@ -56,12 +60,15 @@ class World:
 
     :param scene: the scene (bodies from the knowledge base, robot start)
     :param seed: seed of the randomization (None = no randomization whatever ``randomize`` says)
-    :param randomize: 0..1, scale of the random offsets of movable objects (1 = 3 cm, 8 degrees)
+    :param randomize: 0..1, scale of the random offsets (1 = the ``spread``'s)
     :param gui: open PyBullet's window where a display exists
+    :param spread: how far randomization moves objects and people (default: 3 cm and 8 degrees, people stay)
     """
 
-    def __init__(self, scene: SceneSpec, *, seed: int | None = None, randomize: float = 0.0, gui: bool = False) -> None:
+    def __init__(self, scene: SceneSpec, *, seed: int | None = None, randomize: float = 0.0, gui: bool = False,
+                 spread: Spread = Spread()) -> None:
         self.scene = scene
+        self.spread = spread
         self.client = bullet.connect(gui)
         self.client.setTimeStep(TIME_STEP)
         self.client.setPhysicsEngineParameter(numSolverIterations=30)
@@ -89,6 +96,7 @@ class World:
         self.grasps: dict[str, tuple[str, int]] = {}  # hand -> (object name, constraint id); "person:side" for people
         self.grasp_rel: dict[str, Pose7] = {}  # hand -> held object pose in the tool frame
         self.grasp_parent: dict[str, tuple[int, int]] = {}  # hand -> (body, link) holding it
+        self.grasp_link: dict[str, int] = {}  # hand -> the link of the held body it holds (-1: its base)
         self.sim_time = 0.0
         self.recorder: render.Recorder | None = None
         self.step_seconds(SETTLE_S, count_time=False)
@@ -97,17 +105,20 @@ class World:
     def _start_pose(self, spec: BodySpec, rng: random.Random, scale: float) -> Pose7:
         x, y, z = spec.pose.xyz
         roll, pitch, yaw = spec.pose.rpy
-        if scale > 0 and spec.mass > 0:  # only movable objects; furniture and people stay where the scene puts them
-            x += rng.uniform(-1, 1) * RANDOM_POS_M * scale
-            y += rng.uniform(-1, 1) * RANDOM_POS_M * scale
-            yaw += rng.uniform(-1, 1) * RANDOM_YAW_RAD * scale
+        if scale > 0 and spec.mass > 0:  # movable objects; furniture stays where the scene puts it
+            x += rng.uniform(-1, 1) * self.spread.pos_m * scale
+            y += rng.uniform(-1, 1) * self.spread.pos_m * scale
+            yaw += rng.uniform(-1, 1) * self.spread.yaw_rad * scale
+        elif scale > 0 and self.spread.person_m > 0 and _is_person(spec):  # and people stand a little elsewhere
+            x += rng.uniform(-1, 1) * self.spread.person_m * scale
+            y += rng.uniform(-1, 1) * self.spread.person_m * scale
         lift = 0.001 if spec.mass > 0 else 0.0  # 1 mm up: no initial penetration of what it stands on
         return (x, y, z + lift), bullet.quat_from_rpy((roll, pitch, yaw))
 
     def _randomize(self, rng: random.Random, scale: float, tries: int = 20) -> None:
         """Move each movable object by a random offset that makes it penetrate nothing (else it stays put)."""
         for name, b in self.bodies.items():
-            if b.spec.mass <= 0:
+            if b.spec.mass <= 0 and not (self.spread.person_m > 0 and _is_person(b.spec)):
                 continue
             nominal = self.client.getBasePositionAndOrientation(b.id)
             inertial = b.inertial
@@ -255,6 +266,42 @@ class World:
         execute.attach_to(self, f"{person}:{best[1]}", b.id, best[2], obj)
         return best[1]
 
+    def hand_over(self, person: str, hands: Sequence[str]) -> ExecResult:
+        """The person takes what the robot's ``hands`` hold: holds out the hand nearer the part offered,
+        takes it (fixed to that hand); then the grippers open."""
+        held = next((self.held_by(h) for h in hands if self.held_by(h)), None)
+        if held is None:
+            return ExecResult(False, 0.0, "nothing to hand over: the hand holds nothing")
+        if person not in self.bodies:
+            return ExecResult(False, 0.0, f"no person to hand {held} to")
+        reach = self.person_reach(person)
+        if not reach:
+            return ExecResult(False, 0.0, f"{person} has no hand to take {held} with")
+        centre = self._offered_part(held, hands)
+        side = min(sorted(reach), key=lambda s: math.dist(reach[s], centre))  # the hand nearer the object
+        self.person_reach_to(person, side, centre, avoid=held)  # the person reaches out for it
+        t0 = self.sim_time
+        if self.person_take(person, held) is None:
+            return ExecResult(False, self.sim_time - t0, f"the person could not take {held}")
+        total = 0.0
+        for h in hands:
+            r = self.open_hand(h)
+            total += r.sim_time
+            if not r.ok:
+                return ExecResult(False, total, r.message)
+        return ExecResult(True, total, "")
+
+    def _offered_part(self, held: str, hands: Sequence[str]) -> tuple[float, ...]:
+        """Where a person takes ``held``: the grasp part farthest from the robot's hands when they hold it
+        by another part far from its middle (a tray's other handle), else the object's frame."""
+        tools = [self.tool_pose(h)[0] for h in hands]
+        frame = self.body_pose(held)[0]
+        if min(math.dist(t[:2], frame[:2]) for t in tools) <= HELD_OFF_CENTRE_M:
+            return tuple(frame)
+        parts = [self.affordance_world(held, a.name)[0] for a in self.built(held).spec.affordances if a.kind == "grasp"]
+        far = max(parts, key=lambda p: min(math.dist(p, t) for t in tools), default=None)
+        return tuple(far) if far is not None and min(math.dist(far, t) for t in tools) > 2 * HELD_OFF_CENTRE_M else tuple(frame)
+
     # --- names and poses ------------------------------------------------------------------------
     def names(self) -> list[str]:
         """Names of the scene bodies (individuals of the scene file)."""
@@ -388,19 +435,19 @@ class World:
         """Snapshot of the physics and of the grasps; give it to :meth:`restore_state`."""
         sid = int(self.client.saveState())
         self._saved = getattr(self, "_saved", {})
-        self._saved[sid] = (dict(self.grasps), dict(self.grasp_parent), self.sim_time)
+        self._saved[sid] = (dict(self.grasps), dict(self.grasp_parent), dict(self.grasp_link), self.sim_time)
         return sid
 
     def restore_state(self, sid: int) -> None:
         """Go back to a snapshot of :meth:`save_state` (grasp constraints are re-made as they were)."""
-        grasps, parents, t = self._saved[sid]
+        grasps, parents, links, t = self._saved[sid]
         for hand in list(self.grasps):
             execute.release(self, hand)
         self.client.restoreState(stateId=sid)
         self.sim_time = t
         self.robot.hold_current()
         for hand, (obj, _) in grasps.items():
-            execute.attach_to(self, hand, *parents[hand], obj)
+            execute.attach_to(self, hand, *parents[hand], obj, links.get(hand, -1))
 
     # --- perception and pictures ----------------------------------------------------------------
     def perceive(self, noise: float = 0.0, seed: int | None = None) -> Percepts:

@@ -15,7 +15,7 @@ from sim.world import World
 pytestmark = pytest.mark.sim
 
 # Arities of rules/README.md's percept vocabulary.
-ARITY = {"pose": 7, "rpose": 5, "aabb": 7, "abox": 8, "base": 3, "gripper": 2, "contact": 3, "hand": 4,
+ARITY = {"pose": 7, "rpose": 5, "lpos": 5, "aabb": 7, "abox": 8, "base": 3, "gripper": 2, "contact": 3, "hand": 4,
          "shoulder": 4, "door": 2, "person_hand": 5, "person_shoulder": 5, "person_reach": 5,
          "particles": 3}
 
