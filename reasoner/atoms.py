@@ -15,7 +15,7 @@ import clingo
 STATES = frozenset(
     {
         "openedHand", "emptyHand", "graspedBy", "inWorkspace", "reachable", "obstruct", "inCont",
-        "inContGeneric", "belowOf", "in", "on", "opened", "closed", "handExtended", "visible",
+        "inContGeneric", "belowOf", "in", "on", "opened", "closed", "ajar", "handExtended", "visible", "sideOf",
     }
 )
 GOAL = "goal"  # goal(State)
@@ -54,9 +54,7 @@ def classify(symbols: Iterable[clingo.Symbol]) -> dict[str, list[str]]:
     out: dict[str, list[str]] = {k: [] for k in ("states", "goal", "constraints", "suitable", "targets", "unmet", "bound", "other")}
     for s in symbols:
         name = s.name if s.type is clingo.SymbolType.Function else ""
-        if name in STATES:
-            out["states"].append(str(s))
-        elif name == GOAL and len(s.arguments) == 1:
+        if name == GOAL and len(s.arguments) == 1:
             out["goal"].append(str(s.arguments[0]))
         elif name == CONSTRAINT:
             out["constraints"].append(str(s))
@@ -68,6 +66,8 @@ def classify(symbols: Iterable[clingo.Symbol]) -> dict[str, list[str]]:
             out["unmet"].append(str(s))
         elif name == BOUND:
             out["bound"].append(str(s))
+        elif name:  # whatever else the rules show is a state: a new state needs no Python (STATES lists the known ones)
+            out["states"].append(str(s))
         else:
             out["other"].append(str(s))
     return {k: sorted(v) for k, v in out.items()}

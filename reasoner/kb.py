@@ -35,16 +35,45 @@ PREFIXES: dict[str, str] = {
 }
 
 
+def base_kb(kb_dir: Path) -> Path | None:
+    """The kb folder ``kb_dir`` extends, if it is an extension: a folder of Turtle files without a core
+    ``stamp.ttl`` adds classes, geometry and scenes to the project's own kb (the packaged one)."""
+    if (kb_dir / "stamp.ttl").is_file():
+        return None
+    if not any(kb_dir.glob("*.ttl")) and not any((kb_dir / "scenes").glob("*.ttl")):
+        return None  # no ontology at all: kb_files says so
+    from reasoner.paths import kb_dir as default_kb
+
+    base = default_kb()
+    return None if base.resolve() == kb_dir.resolve() else base
+
+
 def scene_names(kb_dir: Path) -> list[str]:
-    """The scenes of a kb folder: the stems of ``scenes/*.ttl``, sorted."""
-    return sorted(p.stem for p in (kb_dir / "scenes").glob("*.ttl"))
+    """The scenes of a kb folder (and of the kb it extends): the stems of ``scenes/*.ttl``, sorted."""
+    base = base_kb(kb_dir)
+    own = {p.stem for p in (kb_dir / "scenes").glob("*.ttl")}
+    return sorted(own | (set(scene_names(base)) if base is not None else set()))
 
 
 def kb_files(kb_dir: Path, scene: str | None) -> list[Path]:
     """The files one load reads: ``stamp.ttl`` first, the other top-level ``*.ttl``, the scene.
 
+    An extension folder (no ``stamp.ttl`` of its own, :func:`base_kb`) reads the project's kb first,
+    then its own top-level files; its own scene of that name wins over the project's.
+
     :raises KBError: when the core or the named scene is missing
     """
+    base = base_kb(kb_dir)
+    if base is not None:
+        files = kb_files(base, None) + sorted(kb_dir.glob("*.ttl"))
+        own = kb_dir / "scenes" / f"{scene}.ttl"
+        if scene is None:
+            return files
+        if own.is_file():
+            return [*files, own]
+        if scene in scene_names(base):
+            return [*files, base / "scenes" / f"{scene}.ttl"]
+        raise KBError(f"unknown scene {scene!r} (scenes of {kb_dir} and the kb it extends: {', '.join(scene_names(kb_dir))})")
     core = kb_dir / "stamp.ttl"
     if not core.is_file():
         raise KBError(f"{core}: the core ontology is missing")

@@ -30,24 +30,25 @@
 % tray and delivering the tray.  A drink is poured into the cup that suits it (suitable/2).
 
 #defined init/1.  #defined goal/1.  #defined isa/2.  #defined suitable/2.  #defined maybe/1.  #defined expand/1.
-#defined failed/4.  #defined failed_when/2.  #defined done/3.
+#defined failed/4.  #defined failed_when/2.  #defined done/3.  #defined seen_when/2.  #defined revised/1.
+#defined motion_failure/3.  #defined blocked_by/2.  #defined failed_stance/3.
 
 % ---------------------------------------------------------------- types (from the ontology) --
 hand(H)   :- isa(H, robot_hand).
 person(P) :- isa(P, person).
 cup(C)    :- isa(C, cup).
 tray(T)   :- isa(T, tray).
+thing(X)  :- isa(X, object).
 % places the robot base drives to: furniture and people
 place(P)  :- isa(P, furniture).
-place(P)  :- isa(P, refrigerator).
 place(P)  :- person(P).
 % what can be poured: a drink or the package that holds one
 pourable(D) :- isa(D, drink).
 pourable(D) :- isa(D, packaging).
-% a container with a door (its door state matters)
-hasDoor(C) :- isa(C, refrigerator).
+% a container with a door (its door state matters): perception tells its door's angle
 hasDoor(C) :- init(opened(C)).
 hasDoor(C) :- init(closed(C)).
+hasDoor(C) :- init(ajar(C)).
 % places reachable together from where the robot stands now stay reachable together
 % (the person standing at the table: driving to the table does not leave the person)
 % where things stand now; what stands somewhere (and is no furniture) can be taken
@@ -67,16 +68,24 @@ door_not_open(P) :- hasDoor(P), not init(opened(P)).
 together(P, Q) :- stand(P), stand(Q), P != Q.
 % the initial state the planner starts from: the inferred states plus where the base stands
 initially(F) :- init(F).
+initially(inWay(X,O)) :- in_way(X,O).
 initially(baseAt(P)) :- stand(P).
 % generic individuals of a goal: obj_cup = "some cup" (a goal may name the class, not the object)
 generic(obj_cup, cup).
-% which hand to prefer when both would do (planning.lp turns it into a #heuristic)
+% which hand to prefer when both would do (planning.lp turns prefers/2 into a #heuristic): the hand on
+% the side of the robot the object stands (states.lp sideOf/2), else the right hand
 preferred(right_hand).
+takes(A, O) :- action(A, hold_object), A = hold_object(H,O,P).
+takes(A, O) :- action(A, takeout_object), A = takeout_object(H,O,C).
+takes(A, X) :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P).
+prefers(A, H) :- takes(A, O), uses(A, H), init(sideOf(O, H)).
+prefers(A, H) :- uses(A, H), preferred(H), not sided(A).
+sided(A) :- takes(A, O), init(sideOf(O, _)).
 
 % ---------------------------------------------------------------- fluents -------------------
 fluent(openedHand, 1).   fluent(emptyHand, 1).    fluent(graspedBy, 2).   fluent(on, 2).
 fluent(in, 2).           fluent(obstruct, 2).     fluent(opened, 1).      fluent(baseAt, 1).
-fluent(belowOf, 2).      fluent(inContGeneric, 2). fluent(armAt, 2).
+fluent(belowOf, 2).      fluent(inContGeneric, 2). fluent(armAt, 2).       fluent(inWay, 2).
 
 % what each fluent is about (planning.lp's object relevance follows these links)
 about(openedHand(H), H)       :- fl(openedHand(H)).
@@ -95,6 +104,8 @@ about(belowOf(T,O), T)        :- fl(belowOf(T,O)).
 about(belowOf(T,O), O)        :- fl(belowOf(T,O)).
 about(inContGeneric(C,D), C)  :- fl(inContGeneric(C,D)).
 about(inContGeneric(C,D), D)  :- fl(inContGeneric(C,D)).
+about(inWay(X,O), X)          :- fl(inWay(X,O)).
+about(inWay(X,O), O)          :- fl(inWay(X,O)).
 about(armAt(H,O), H)          :- fl(armAt(H,O)).
 about(armAt(H,O), O)          :- fl(armAt(H,O)).
 fl(F) :- initially(F).  fl(F) :- goal(F).  fl(F) :- pre(_, F).  fl(F) :- npre(_, F).
@@ -109,7 +120,7 @@ observable(openedHand). observable(emptyHand). observable(graspedBy). observable
 observable(obstruct).   observable(opened).    observable(belowOf).   observable(inContGeneric).
 
 % ---------------------------------------------------------------- behavior modules ---------
-behavior(approach_arm, "ApproachToObject").   behavior(move_arm, "ApproachToObject").
+behavior(approach_arm, "ApproachToObject").   behavior(move_arm, "MoveArm").
 behavior(approach_base, "MoveBase").          behavior(move_base, "MoveBase").
 behavior(open_hand, "OpenCloseHand").         behavior(close_hand, "OpenCloseHand").
 behavior(open_door, "OpenDoor").              behavior(close_door, "OpenDoor").
@@ -165,6 +176,8 @@ action(move_base(P), move_base) :- place(P).
 action(move_base(P), move_base) :- expand(move_base(P)).
 add(A, baseAt(P)) :- action(A, move_base), A = move_base(P).
 del(A, baseAt(Q)) :- action(A, move_base), A = move_base(P), place(Q), Q != P, not together(P, Q).
+% the base does not drive off with a hand on something fixed (a door's handle)
+npre(A, graspedBy(H,C)) :- action(A, move_base), hand(H), place(C).
 
 % 12 open_door(H, C): swing the door of C open with the hand on its handle
 schema(open_door, primitive). param(open_door, 1, hand). param(open_door, 2, container).
@@ -175,12 +188,15 @@ add(A, opened(C)) :- action(A, open_door), A = open_door(H,C).
 % so open_container's closing approach_base re-positions the base instead of being skipped
 del(A, baseAt(C)) :- action(A, open_door), A = open_door(H,C).
 
-% 13 open_hand(H): open the gripper (planned before a grasp when the hand is closed)
+% 13 open_hand(H): open the gripper (planned before a grasp when the hand is closed); it lets go of
+% a fixed thing it holds (a door's handle), never of a thing that would fall
 schema(open_hand, primitive). param(open_hand, 1, hand). plannable(open_hand).
 action(open_hand(H), open_hand) :- hand(H).
 action(open_hand(H), open_hand) :- expand(open_hand(H)).
-pre(A, emptyHand(H))   :- action(A, open_hand), A = open_hand(H).
+npre(A, graspedBy(H,X)) :- action(A, open_hand), A = open_hand(H), graspable(X).
 add(A, openedHand(H))  :- action(A, open_hand), A = open_hand(H).
+add(A, emptyHand(H))   :- action(A, open_hand), A = open_hand(H).
+del(A, graspedBy(H,C)) :- action(A, open_hand), A = open_hand(H), place(C).
 
 % 14 pour_object(H, D, C, P): pour drink D, held in H, into cup C standing on P
 schema(pour_object, primitive). param(pour_object, 1, hand). param(pour_object, 2, object).
@@ -221,11 +237,16 @@ add(A, emptyHand(H))   :- action(A, putup_object), A = putup_object(H,O,T,P).
 % 17 relocate_obstacle(H, X, O, P): move X, which blocks the way to O at P, aside (hand empty after)
 schema(relocate_obstacle, primitive). param(relocate_obstacle, 1, hand). param(relocate_obstacle, 2, object).
 param(relocate_obstacle, 3, object). param(relocate_obstacle, 4, place). plannable(relocate_obstacle).
-action(relocate_obstacle(H,X,O,P), relocate_obstacle) :- hand(H), init(obstruct(X,O)), at(X,P).
+% X blocks O: perceived (obstruct/2), or found in the way by a motion about O (in_way/2, failure feedback)
+blocks(X, O) :- init(obstruct(X, O)).
+blocks(X, O) :- in_way(X, O).
+action(relocate_obstacle(H,X,O,P), relocate_obstacle) :- hand(H), blocks(X,O), at(X,P).
 action(relocate_obstacle(H,X,O,P), relocate_obstacle) :- expand(relocate_obstacle(H,X,O,P)).
 pre(A, emptyHand(H))    :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P).
 pre(A, openedHand(H))   :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P).
-pre(A, obstruct(X,O))   :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P).
+pre(A, obstruct(X,O))   :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P), init(obstruct(X,O)).
+pre(A, inWay(X,O))      :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P), in_way(X,O).
+del(A, inWay(X,O))      :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P).
 pre(A, baseAt(P))       :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P).
 pre(A, opened(P))       :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P), hasDoor(P).
 npre(A, obstruct(Y,X))  :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P), init(obstruct(Y,X)).
@@ -237,6 +258,7 @@ schema(transfer_object, primitive). param(transfer_object, 1, hand). param(trans
 param(transfer_object, 3, person).
 action(transfer_object(H,O,P), transfer_object) :- expand(transfer_object(H,O,P)).
 pre(A, graspedBy(H,O)) :- action(A, transfer_object), A = transfer_object(H,O,P).
+pre(A, baseAt(P))      :- action(A, transfer_object), A = transfer_object(H,O,P).
 add(A, graspedBy(P,O)) :- action(A, transfer_object), A = transfer_object(H,O,P).
 del(A, graspedBy(H,O)) :- action(A, transfer_object), A = transfer_object(H,O,P).
 
@@ -258,11 +280,15 @@ pre(A, emptyHand(H))    :- action(A, hold_object), A = hold_object(H,O,P).
 pre(A, openedHand(H))   :- action(A, hold_object), A = hold_object(H,O,P).
 pre(A, on(O,P))         :- action(A, hold_object), A = hold_object(H,O,P).
 npre(A, obstruct(X,O))  :- action(A, hold_object), A = hold_object(H,O,P), init(obstruct(X,O)).
+npre(A, inWay(X,O))     :- action(A, hold_object), A = hold_object(H,O,P), in_way(X,O).
 add(A, graspedBy(H,O))  :- action(A, hold_object), A = hold_object(H,O,P).
 add(A, baseAt(P))       :- action(A, hold_object), A = hold_object(H,O,P).
 del(A, emptyHand(H))    :- action(A, hold_object), A = hold_object(H,O,P).
 del(A, openedHand(H))   :- action(A, hold_object), A = hold_object(H,O,P).
 del(A, on(O,P))         :- action(A, hold_object), A = hold_object(H,O,P).
+% taken up, it stands on nothing any more, and no tray carries it
+del(A, on(O,S))         :- action(A, hold_object), A = hold_object(H,O,P), thing(S).
+del(A, belowOf(T,O))    :- action(A, hold_object), A = hold_object(H,O,P), tray(T).
 del(A, baseAt(Q))       :- action(A, hold_object), A = hold_object(H,O,P), place(Q), Q != P, not together(P, Q).
 decompose(A, 1, approach_base(P))      :- expand(A), A = hold_object(H,O,P).
 decompose(A, 2, approach_arm(H,O,P))   :- expand(A), A = hold_object(H,O,P).
@@ -278,6 +304,7 @@ pre(A, openedHand(H))   :- action(A, takeout_object), A = takeout_object(H,O,C).
 pre(A, in(O,C))         :- action(A, takeout_object), A = takeout_object(H,O,C).
 pre(A, opened(C))       :- action(A, takeout_object), A = takeout_object(H,O,C), hasDoor(C).
 npre(A, obstruct(X,O))  :- action(A, takeout_object), A = takeout_object(H,O,C), init(obstruct(X,O)).
+npre(A, inWay(X,O))     :- action(A, takeout_object), A = takeout_object(H,O,C), in_way(X,O).
 add(A, graspedBy(H,O))  :- action(A, takeout_object), A = takeout_object(H,O,C).
 add(A, baseAt(C))       :- action(A, takeout_object), A = takeout_object(H,O,C).
 del(A, emptyHand(H))    :- action(A, takeout_object), A = takeout_object(H,O,C).
@@ -360,6 +387,7 @@ decompose(A, 2, open_hand(H))          :- expand(A), A = stackup_object(H,O,T,P)
 hard(motion).  hard(execution).
 expand(A) :- failed(_, _, A, _).
 fl(F) :- failed_when(_, F).
+fl(F) :- seen_when(_, F).
 % where the base last drove to in plan N
 moved(N, K, P) :- done(N, K, approach_base(P)).
 moved(N, K, P) :- done(N, K, move_base(P)).
@@ -383,7 +411,26 @@ stance_later(N, K) :- stance_event(N, K), stance_event(N, L), L > K.
 % Before a door the stance depends on the door's angle when the base stopped: the record counts
 % there only when the door was open at the failure that ended that plan and is open now.
 parked(P) :- moved(N, K, P), not stance_later(N, K), not hasDoor(P).
-parked(P) :- moved(N, K, P), not stance_later(N, K), hasDoor(P), failed_when(N, opened(P)), init(opened(P)).
+parked(P) :- moved(N, K, P), not stance_later(N, K), hasDoor(P), ended_when(N, opened(P)), init(opened(P)).
+% what was perceived when plan N ended: at its failure, or when what an action revealed called for a new plan
+ended_when(N, S) :- failed_when(N, S).
+ended_when(N, S) :- seen_when(N, S).
+
+% What the behavior manager said of a motion it found none for (motion_failure(N, Kind, Subject),
+% blocked_by(N, Body), failed_stance(N, X, Y) in mm):
+% - a movable thing was in the way of a motion about O (its grasp, say): it is in O's way until a later
+%   plan has moved it, as if perception had seen it obstruct O -- the next plan relocates it first;
+% - after driving to P, an arm motion there found no way with nothing movable in the way: standing there
+%   does not count (unsettled/1: drive to P again), and the next base move to P avoids that stance.
+in_way(X, O) :- motion_failure(N, _, O), blocked_by(N, X), graspable(X), X != O, not relocated_after(X, N).
+relocated_after(X, N) :- motion_failure(N, _, _), done(M, _, relocate_obstacle(_, X, _, _)), M > N.
+moved_away(N) :- motion_failure(N, _, O), in_way(_, O).
+unsettled(P) :- failed(N, motion, A, _), pre(A, baseAt(P)), drove(N, P), motion_failure(N, K, _), stance_bound(K),
+                not moved_away(N), not drove_after(N, P).
+avoid_stance(P, X, Y) :- failed(N, motion, A, _), pre(A, baseAt(P)), failed_stance(N, X, Y), motion_failure(N, K, _),
+                         stance_bound(K), not moved_away(N).
+% the failure kinds that say something about where the base stood (not "the message lacked a goal")
+stance_bound(unreachable). stance_bound(blocked). stance_bound(no_way).
 
 % ---------------------------------------------------------------- decomposition plumbing ----
 expand(B) :- expand(A), decompose(A, _, B).

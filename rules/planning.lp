@@ -1,7 +1,7 @@
 % planning.lp -- incremental (multi-shot) planning over the action library of actions.lp.
 %
 % Inputs : actions.lp (action/2, pre/2, npre/2, add/2, del/2, derived/2,3, plannable/1, uses/2,
-%          preferred/1, initially/1, hard/1), goal/1 (the knowledge manager's goal atoms),
+%          prefers/2, initially/1, hard/1), goal/1 (the knowledge manager's goal atoms),
 %          failed/4, failed_when/2 (what failed earlier in this command, and what was perceived
 %          then: the system manager's failure feedback).
 % Outputs: occurs/2 (action instance, step), goal_unreachable/1, relaxed_ok/1 (lower bound),
@@ -16,7 +16,7 @@
 % so horizons that cannot reach the goal are not searched.
 
 #defined goal/1.  #defined npre/2.  #defined del/2.  #defined derived/2.  #defined derived/3.
-#defined failed/4.  #defined failed_when/2.  #defined hard/1.
+#defined failed/4.  #defined failed_when/2.  #defined hard/1.  #defined prefers/2.
 
 #program base.
 % ---- relaxed reachability (it also instantiates the library through maybe/1)
@@ -88,8 +88,9 @@ true(F, 0) :- derived(F, G), true(G, 0), rel(F).
 true(F, 0) :- derived(F, G1, G2), true(G1, 0), true(G2, 0), rel(F).
 
 #program step(t).
-% prefer the preferred hand when both would do (deterministic, single-threaded search)
-#heuristic occurs(A, t) : use(A), uses(A, H), preferred(H). [1, true]
+% prefer the hand the action library prefers for the action when both would do (deterministic,
+% single-threaded search): the one on the side of what it takes (actions.lp prefers/2)
+#heuristic occurs(A, t) : use(A), prefers(A, H). [1, true]
 % relaxed levels (monotone: no choice, the grounder decides them)
 rok(A, t) :- use(A), rlev(F, t-1) : pre(A, F); rlev(neg(F), t-1) : npre(A, F).
 rlev(F, t) :- rlev(F, t-1).

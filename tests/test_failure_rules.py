@@ -1,0 +1,117 @@
+"""Geometric failures as facts (issue 12): what a behavior says about a motion it found none for reaches
+the task planner as facts, and rules -- not Python -- decide what follows: relocate what was in the way,
+stand elsewhere (and not again where it failed), re-plan for what an action revealed without a retry."""
+
+from __future__ import annotations
+
+from test_recovery import HOLD, REACH, SEEN, mug
+from test_system import FakePlanner, FakeWorld, machine
+
+from planner.decompose import decompose
+from planner.system import PrimitiveAction, failure_facts, motion_failure_facts
+from planner.task import plan
+from test_task import problem
+
+
+def _reach_blocked(n: int, blockers: tuple[str, ...], stance=(0.0, 0.0, 0.0)) -> list[str]:
+    a = PrimitiveAction("approach_arm", ("right_hand", "obj_mug", "obj_table"), "ApproachToObject", (), compound=HOLD)
+    return [*motion_failure_facts(n, {"kind": "blocked", "subject": "obj_mug", "blockers": blockers, "stance": stance}),
+            *failure_facts(n, "motion", a, "goal in collision", SEEN)]
+
+
+def test_a_motion_failure_becomes_facts_of_its_kind_blockers_and_stance() -> None:
+    facts = motion_failure_facts(2, {"kind": "blocked", "subject": "obj_milk", "blockers": ["obj_juice", "obj_fridge"],
+                                     "stance": [1.62, 1.44, 0.0]})
+    assert facts == ["motion_failure(2,blocked,obj_milk)", "blocked_by(2,obj_juice)", "blocked_by(2,obj_fridge)",
+                     "failed_stance(2,1620,1440)"]
+    # nothing to say, or words that are no ASP constants: no facts (never a syntax error in the planner)
+    assert motion_failure_facts(1, {}) == []
+    assert motion_failure_facts(1, {"kind": "blocked", "subject": "", "blockers": ["Not A Name"]}) == [
+        "motion_failure(1,blocked,none)"]
+
+
+def test_a_movable_thing_in_the_way_of_a_grasp_is_relocated_first() -> None:
+    # the rules read the blockers: obj_glass (movable, on the table) was in the way of the mug's grasp
+    init, goal, facts = problem("drinks_coffee")
+    base = plan(init, goal, facts)
+    assert base.plan is not None and not any(a.startswith("relocate_obstacle") for a in base.plan.as_strings())
+    grasp = PrimitiveAction("approach_arm", ("right_hand", "obj_coffee", "obj_table"), "ApproachToObject", (),
+                            compound="hold_object(right_hand,obj_coffee,obj_table)")
+    fb = [*motion_failure_facts(1, {"kind": "blocked", "subject": "obj_coffee", "blockers": ["obj_juice"]}),
+          *failure_facts(1, "motion", grasp, "goal in collision")]
+    r = plan(init, goal, [*facts, *fb])
+    assert r.plan is not None, r.messages
+    steps = r.plan.as_strings()
+    moves = [i for i, a in enumerate(steps) if a.startswith("relocate_obstacle(") and ",obj_juice,obj_coffee," in a]
+    holds = [i for i, a in enumerate(steps) if a.startswith("hold_object(") and ",obj_coffee," in a]
+    assert moves and holds and moves[0] < holds[0], steps  # the juice is moved out of the way before the grasp
+    prims = [str(p) for p in decompose(r.plan)]
+    assert any(p.startswith("approach_arm(") and ",obj_coffee," in p for p in prims)
+
+
+def test_a_thing_relocated_since_is_no_longer_in_the_way() -> None:
+    init, goal, facts = problem("drinks_coffee")
+    grasp = PrimitiveAction("approach_arm", ("right_hand", "obj_coffee", "obj_table"), "ApproachToObject", (),
+                            compound="hold_object(right_hand,obj_coffee,obj_table)")
+    fb = [*motion_failure_facts(1, {"kind": "blocked", "subject": "obj_coffee", "blockers": ["obj_juice"]}),
+          *failure_facts(1, "motion", grasp, "goal in collision"),
+          "done(2,1,relocate_obstacle(left_hand,obj_juice,obj_coffee,obj_table))"]
+    r = plan(init, goal, [*facts, *fb])
+    assert r.plan is not None and not any(a.startswith("relocate_obstacle") for a in r.plan.as_strings())
+
+
+def test_blocked_by_something_fixed_after_driving_there_drives_again_and_avoids_that_stance() -> None:
+    fb = ["done(1,1,approach_base(obj_table))", *_reach_blocked(1, ("obj_table",), (0.12, -0.2, 0.0))]
+    compound, prims = mug(fb)
+    assert HOLD in compound
+    assert prims.index("approach_base(obj_table)") < prims.index(REACH)  # drives there again ...
+    init, goal, facts = problem("cup_table")
+    r = plan(init, goal, [*facts, *fb])
+    steps = decompose(r.plan)  # type: ignore[arg-type]
+    drive = next(p for p in steps if p.name == "approach_base")
+    assert ("avoid_stance", "s(120,-200)") in drive.constraints  # ... but not to where it failed
+
+
+OPEN = PrimitiveAction("open_door", ("right_hand", "obj_box"), "OpenDoor", (), add=("opened(obj_box)",), compound="open_container")
+TAKE = PrimitiveAction("approach_arm", ("right_hand", "obj_cup"), "ApproachToObject", (), pre=("emptyHand(right_hand)",),
+                       pre_not=("obstruct(obj_lid,obj_cup)",), add=("graspedBy(right_hand,obj_cup)",), compound="hold_object")
+MOVE = PrimitiveAction("relocate_obstacle", ("right_hand", "obj_lid", "obj_cup"), "RelocateObstacle", (),
+                       delete=("obstruct(obj_lid,obj_cup)",), compound="relocate_obstacle")
+
+
+class RevealingPlanner(FakePlanner):
+    """Plans to open the box and take the cup; once the open box shows the lid in front of the cup, moves it first."""
+
+    def decode(self, beliefs, plan, bound):
+        if "obstruct(obj_lid,obj_cup)" in beliefs.states:
+            return [MOVE, TAKE]
+        return [OPEN, TAKE]
+
+
+class RevealingWorld(FakeWorld):
+    pass
+
+
+def test_a_plan_revised_for_what_an_action_revealed_spends_no_retry() -> None:
+    from test_system import FakeRobot
+
+    class Robot(FakeRobot):
+        def execute(self, action, motion):
+            out = super().execute(action, motion)
+            if action.name == "open_door":
+                self.world.atoms.add("obstruct(obj_lid,obj_cup)")  # what the open door shows
+            return out
+
+    from test_system import FakeKnowledge
+    from planner.system import SystemManager
+
+    world = RevealingWorld(atoms={"emptyHand(right_hand)"})
+    sm = SystemManager(FakeKnowledge(world, goal=("graspedBy(right_hand,obj_cup)",)), RevealingPlanner(), Robot(world),
+                       observable=frozenset({"emptyHand", "graspedBy", "obstruct", "opened"}), max_retries=0)
+    rec = sm.run()
+    assert rec.success, rec.failure
+    assert rec.retries == 0 and rec.revisions == 1  # re-planned once, for new knowledge: no retry spent
+    assert "TaskRetry" in [t.state for t in rec.transitions]
+    assert any(f.startswith("seen_when(1,obstruct(obj_lid,obj_cup))") for f in rec.feedback) and "revised(1)" in rec.feedback
+    assert rec.executed == ["open_door(right_hand,obj_box)", "relocate_obstacle(right_hand,obj_lid,obj_cup)",
+                            "approach_arm(right_hand,obj_cup)"]
