@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from planner.motion.bench_motion import scene_spec
-from planner.motion.manager import BehaviorManager, world_view
+from planner.motion.manager import BehaviorManager
+from sim.perception import world_view
 from planner.motion.base import HANDOVER_M
 from planner.motion.message import AffordanceMsg, ObjectMsg, Pose6D, WorldView, build_message, free_handle
 from planner.runtime import RunOptions, knowledge_manager, run_command
@@ -83,7 +84,7 @@ def test_handover_step_fails_when_the_person_cannot_reach_the_object(cup_world):
     bm = BehaviorManager(w)
     _step(w, bm, "approach_arm", ["right_hand", "obj_cup"], [("affordance", "wrap")])
     _step(w, bm, "close_hand", ["right_hand", "obj_cup"])
-    r = bm.handover("obj_human", ["right_hand"])  # the cup still stands on the table, far from the person's hands
+    r = w.hand_over("obj_human", ["right_hand"])  # the cup still stands on the table, far from the person's hands
     assert not r.ok and r.message == "the person could not take obj_cup"
     assert w.held_by("right_hand") == "obj_cup"  # the robot did not let go
 

@@ -8,7 +8,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from planner.motion.manager import BehaviorManager, world_view
+from planner.motion.manager import BehaviorManager
+from sim.perception import world_view
 from planner.motion.message import build_message
 from planner.motion.bench_motion import scene_spec
 from sim.types import BASE_JOINTS, SceneSpec

@@ -8,7 +8,8 @@ import math
 import pytest
 
 from planner.motion.bench_motion import scene_spec
-from planner.motion.manager import BehaviorManager, world_view
+from planner.motion.manager import BehaviorManager
+from sim.perception import world_view
 from sim.world import World
 
 from motion_steps import step as _step
@@ -80,7 +81,10 @@ def test_milk_on_the_tray_then_the_tray_by_its_handle_to_the_person(fridge):
     _step(w, bm, "relocate_obstacle", ["right_hand", "obj_juice", "obj_milk", "obj_fridge"])
     _step(w, bm, "approach_arm", ["right_hand", "obj_milk", "obj_fridge"])
     _step(w, bm, "close_hand", ["right_hand"])
-    _step(w, bm, "move_base", ["obj_table"])
+    # the base stands where what follows at the table can be done (as the system manager lets it look ahead)
+    _step(w, bm, "move_base", ["obj_table"], then=[("putup_object", ["right_hand", "obj_milk", "obj_tray", "obj_table"], ()),
+                                                  ("open_hand", ["right_hand"], ()),
+                                                  ("approach_arm", ["right_hand", "obj_tray", "obj_table"], ())])
     milk = w.body_pose("obj_milk")[0]
     assert milk[2] > 0.87, "the milk was not lifted off the shelf before the base drove"
     _step(w, bm, "putup_object", ["right_hand", "obj_milk", "obj_tray", "obj_table"])

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from planner.motion.behaviors import BEHAVIORS, behavior_for, get_behavior
+from planner.motion.registry import BEHAVIORS, behavior_of, get_behavior
+from reasoner.errors import StampError
 from planner.motion.message import AffordanceMsg, ObjectMsg, Pose6D, WorldView, build_message, parse_constraints
 
 
@@ -52,17 +53,19 @@ def test_transfer_constraints_change_group_goal_and_part():
 
 
 def test_pour_target_object_is_the_receiving_container():
-    msg = build_message("pour_object", ["right_hand", "obj_coffee", "obj_cup", "obj_table"], [("target_object", "obj_mug")], VIEW)
+    msg = build_message("pour_object", ["right_hand", "obj_coffee", "obj_cup", "obj_table"], [("target_object", "obj_mug")], VIEW,
+                        behavior_of("pour_object"))
     assert msg.target_object.name == "obj_coffee" and msg.destination.name == "obj_mug"
-    assert msg.behavior == "PourObject"
+    assert msg.behavior == "PourObject"  # the action library's behavior/2
 
 
 def test_base_may_go_to_a_person_and_every_primitive_has_a_behavior():
     msg = build_message("approach_base", ["obj_human"], [], VIEW)
     assert msg.robot_group == "base" and msg.target_object.name == "obj_human"
+    # every primitive of the action library names a behavior module that is registered
     for prim in ("approach_arm", "approach_base", "move_base", "close_hand", "open_hand", "transfer_object", "pour_object",
                  "open_door", "close_door", "putup_object", "putin_object", "relocate_obstacle", "move_arm"):
-        assert behavior_for(prim) in BEHAVIORS
+        assert behavior_of(prim) in BEHAVIORS
     assert get_behavior("PutObject") is BEHAVIORS["PlaceObject"]
-    with pytest.raises(KeyError, match="no behavior module"):
+    with pytest.raises(StampError, match="no behavior module"):
         get_behavior("Juggle")

@@ -10,7 +10,8 @@ import pytest
 
 from planner.motion.bench_motion import scene_spec
 from planner.motion.geometry import matrix_from_quat, matrix_from_rpy
-from planner.motion.manager import BehaviorManager, world_view
+from planner.motion.manager import BehaviorManager
+from sim.perception import world_view
 from planner.motion.message import build_message
 from planner.motion.pour import (FLOW_SLOW, FLOW_TILT, POUR_BACK, POUR_TILT, PRE_TILT, TiltGeometry, clearance, flow_weights,
                                  pour_frames, steady, tilts)
@@ -102,14 +103,18 @@ def test_the_tilt_slows_down_while_the_drink_runs():
     assert max(dts) == pytest.approx(FLOW_SLOW * min(dts))
 
 
-def _pour(drink: str, cup: str) -> None:
-    """Grasp ``drink``, pour it into ``cup``: 90% in, nothing off the table, the tilt as planned."""
+def _pour(drink: str, cup: str, hand: str = "right_hand") -> None:
+    """Grasp ``drink`` with ``hand``, pour it into ``cup``: 90% in, nothing off the table, the tilt as planned."""
     w = World(scene_spec("drinks_table"), seed=0)
     try:
         bm = BehaviorManager(w)
-        for name, args, cons in [("approach_arm", ["right_hand", drink, "obj_table"], []), ("close_hand", ["right_hand"], []),
-                                 ("pour_object", ["right_hand", drink, cup, "obj_table"], [("target_object", cup)])]:
-            res = bm.plan(build_message(name, args, cons, world_view(w)))
+        plan = [("approach_arm", [hand, drink, "obj_table"], []), ("close_hand", [hand], []),
+                ("pour_object", [hand, drink, cup, "obj_table"], [("target_object", cup)])]
+        for k, (name, args, cons) in enumerate(plan):
+            view = world_view(w)
+            # as the system sends them: each with the primitives that follow it (a grasp sees what it is for)
+            then = tuple(build_message(n, a, c, view) for n, a, c in plan[k + 1:])
+            res = bm.plan(replace(build_message(name, args, cons, view), then=then))
             assert res.ok, f"{name}: {res.reason}"
             assert bm.execute(res).ok
         assert res.behavior == "PourObject" and res.details["into"] == cup
@@ -123,7 +128,7 @@ def _pour(drink: str, cup: str) -> None:
 
 
 def test_pour_juice_into_the_glass():
-    _pour("obj_juice", "obj_glass")
+    _pour("obj_juice", "obj_glass", "left_hand")  # the juice stands on the robot's left: the hand the rules choose (case 6)
 
 
 def test_pour_coffee_into_the_mug():

@@ -3,7 +3,7 @@
 Public entry points (imported from their modules so that ``import planner.motion`` stays light):
 
 - :func:`planner.motion.message.build_message` (primitive, args, constraints, WorldView) -> BehaviorMessage
-- :func:`planner.motion.manager.world_view` (World) -> WorldView, the plain perception data a message needs
+- :func:`sim.perception.world_view` (World) -> WorldView, the plain perception data a message needs
 - :class:`planner.motion.manager.BehaviorManager` ``.plan(msg) -> MotionResult`` and ``.execute(result) -> ExecResult``
 - :mod:`planner.motion.bench_motion` for ``stamp bench motion``
 """

@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import replace
-from typing import Callable, Sequence
+from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
 from planner.motion.geometry import matrix_from_quat, wrap_angle, yaw_of
 from planner.motion.message import BehaviorMessage, ObjectMsg, free_handle
 from planner.motion.ompl_backend import PlanOptions
-from planner.motion.plan_util import (GOAL_COLLISION, NO_PATH, Ctx, MotionResult, Recorder, Step, cartesian_path,
-                                      check_segments, plan_path, timed)
-from planner.motion.arm import _centre, riders
+from planner.motion.context import Ctx
+from planner.motion.lookahead import (FEASIBLE, MOVABLE_IN_WAY, WAIST_BLIND, arm_actions, feasible_for_all, home_yaw_towards, stow_end,
+                                      target_point)
+from planner.motion.samplers import stances
+from planner.motion.results import GOAL_COLLISION, NO_PATH, NO_STANCE, NO_WAY, MotionResult, Recorder, Step
+from planner.motion.skills import arm_joints, cartesian_path, centre as _centre, check_segments, plan_path, riders, supports_of, timed
+from sim.types import ARM_JOINTS, BASE_JOINTS, TOOL_LINKS, WAIST_JOINTS
 
 BASE_HALF = (0.25, 0.23)  # the base's footprint (half sizes, m) as the 2D map sees it
 BASE_CLEARANCE = 0.03
@@ -34,6 +39,10 @@ HAND_HEIGHT = 0.8  # the arms at home pass over furniture lower than this (a tab
 ONE_ARM = (0.33, 0.21), (0.12, 0.09)  # the left arm at home (mirror for the right), base frame (m)
 STOWED = 0.15  # rad: an arm this near its home posture is left as it is
 OPEN_GAP = 0.12  # ... and an open cabinet: the hands at home stay out of it, the arm reaches in
+STANCE_REACH = (0.22, 0.45)  # drawn stances: the acting shoulder this far (horizontally) from where the next arm action works
+MAX_LOOK = 16  # stances whose next arm action is checked before the base move gives up
+MAX_FALLBACK = 3  # stances where only a movable thing is in the way, tried in turn (a narrow way to one)
+AVOID_M = 0.12  # a stance this near one the rules rule out counts as that one
 
 
 def closed_door_handle(tgt: ObjectMsg | None) -> tuple[np.ndarray, float] | None:
@@ -236,7 +245,6 @@ def _yaw_in_limits(path: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
 def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: str) -> list[Step] | None:
     """Lift what the hand holds off its support and draw it in towards the shoulder, so that it
     leaves a shelf or a cabinet before the base drives (it would be dragged along otherwise)."""
-    from planner.motion.arm import arm_joints
 
     names = arm_joints(hand)
     q0 = ctx.joint_positions(names)
@@ -246,8 +254,6 @@ def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: st
 
 
 def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, carried: list[str]) -> list[Step] | None:
-    from planner.motion.arm import _support_of, arm_joints
-    from sim.types import BASE_JOINTS, WAIST_JOINTS
 
     held = carried[0]
     obj = next(o for o in msg.dynamic_objects if o.name == held)
@@ -257,12 +263,11 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
     up = (p0[0], p0[1], p0[2] + CARRY_LIFT)
     level = RIDER_TILT if len(carried) > 1 else None  # what rides on a tray stays on while the tray stays level
     # the lift: what rides on the held object lifts with it; only the held one is checked (its support may touch it)
-    valid = ctx.validity(names, held=[held], ignore=_support_of(msg, obj) + carried[1:])
+    valid = ctx.validity(names, held=[held], ignore=supports_of(msg, obj) + carried[1:])
     lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3)
     if lifted is None or not check_segments(valid, lifted):
         return None
-    vel = ctx.velocity(names)
-    steps = [timed(ctx, names, lifted, vel, slow=0.25)]
+    steps = [timed(ctx, names, lifted, slow=0.25)]
     # then the waist upright and the object drawn in, held in front of the shoulder
     both = tuple(WAIST_JOINTS) + names
     start = ctx.joint_positions(WAIST_JOINTS) + tuple(lifted[-1])
@@ -273,7 +278,7 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
     if level is not None:  # a loaded tray: straight, level moves only (a joint path would tip it on the way)
         drawn = _draw_in_level(ctx, hand, names, lifted[-1], up, orn, fwd, valid)
         if drawn is not None:
-            steps.append(timed(ctx, names, drawn, vel, slow=0.3))
+            steps.append(timed(ctx, names, drawn, slow=0.3))
         return steps
     with ctx.assume(WAIST_JOINTS, w_home, {}):
         sh = np.asarray(ctx.shoulder(hand))
@@ -290,18 +295,17 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
         end = (p_up[0] - fwd[0] * back, p_up[1] - fwd[1] * back, p_up[2])
         drawn = cartesian_path(ctx, hand, both, start, (up, orn), (end, orn), n=6, use_waist=True)
         if drawn is not None and check_segments(valid, drawn):
-            steps.append(timed(ctx, both, drawn, ctx.velocity(both), slow=0.4))
+            steps.append(timed(ctx, both, drawn, slow=0.4))
             return steps
-    res = plan_path(ctx, rec, both, valid, start, [tuple(w_home) + tuple(goal)], len(rec.queries))
+    res = plan_path(ctx, rec, both, valid, start, [tuple(w_home) + tuple(goal)])
     if res.ok:
-        steps.append(timed(ctx, both, res.path, ctx.velocity(both), slow=0.4))
+        steps.append(timed(ctx, both, res.path, slow=0.4))
     return steps
 
 
 def _draw_in_level(ctx: Ctx, hand: str, names: tuple[str, ...], q: tuple[float, ...], up: Sequence[float], orn: Sequence[float],
                    fwd: np.ndarray, valid: Callable[[Sequence[float]], bool]) -> list[tuple[float, ...]] | None:
     """The held object moved straight, orientation kept, to in front of the shoulder (or part way there)."""
-    from sim.types import WAIST_JOINTS
 
     sh = np.asarray(ctx.shoulder(hand))
     for reach in (0.34, 0.4, 0.28):
@@ -349,62 +353,83 @@ def _one_arm_clear(valid: Callable[[Sequence[float]], bool], boxes: Sequence[tup
 
 
 def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | None:
-    """Empty arms left out (on a door handle just let go) back off and go home before the base drives."""
-    from planner.motion.arm import arm_joints
-    from sim.types import ARM_JOINTS
+    """Empty arms left out (on a door handle just let go, beside what they put down) back off and go
+    home before the base drives; the arms that carry something draw it in (planned with the empty arms
+    out of its way). An empty arm whose home the carried load occupies (the hand that set the milk on
+    the tray the other hand holds) backs off first and goes home once the load is drawn in."""
 
-    world = getattr(ctx, "world", None)
     steps: list[Step] = []
+    carrying, later = [], []
     for hand in ARM_JOINTS:
-        held = world.held_by(hand) if world is not None else None
+        held = ctx.held_by(hand)
         if held and any(o.name == held and not o.static for o in msg.dynamic_objects):
+            carrying.append((hand, held))
+            continue
+        if held:
+            continue  # a door handle stays held
+        if max(abs(a - b) for a, b in zip(ctx.joint_positions(arm_joints(hand)), ctx.home(arm_joints(hand)))) < STOWED:
+            continue
+        home_steps = _free_arm_home(ctx, rec, hand)
+        if home_steps is None and carrying + [h for h in ARM_JOINTS if ctx.held_by(h)]:
+            home_steps = _free_arm_home(ctx, rec, hand, home=False)  # out of the way for now
+            later.append(hand)
+        if home_steps is None:
+            return None
+        steps += home_steps
+    if not carrying:
+        return steps
+    end = stow_end(steps)
+    with ctx.assume(tuple(end), tuple(end.values()), {}):
+        for hand, held in carrying:
             carry = _carry_in(ctx, rec, msg, hand, held)
             if carry is None:
                 return None
             steps += carry
-            continue
-        if world is None or held:
-            continue  # a door handle stays held
-        if max(abs(a - b) for a, b in zip(ctx.joint_positions(arm_joints(hand)), ctx.home(arm_joints(hand)))) < STOWED:
-            continue
-        pose = ctx.tool_pose(hand)
-        axis = matrix_from_quat(pose[1])[:, 2]
-        # out of the handle it let go: back along the approach axis (or level, or up), then home; an arm
-        # wound near a joint limit by a door's arc may need the waist for the first straight centimetres
-        moves = [axis * -0.10, axis * -0.15, np.array([-axis[0], -axis[1], 0.0]) * 0.1, np.array([0.0, 0.0, 0.06]), axis * -0.05, None]
-        res = None
-        for waist in (False, True):
-            names = arm_joints(hand, waist)
-            q, home = ctx.joint_positions(names), ctx.home(names)
-            valid = ctx.validity(names)
-            for dv in moves:
-                back = [q] if dv is None else cartesian_path(ctx, hand, names, q, pose, (tuple(np.asarray(pose[0]) + dv), pose[1]),
-                                                             n=4, use_waist=waist)
-                if back is None:
-                    continue
-                with valid.preserved():
-                    if not valid(back[-1]):
-                        continue
-                res = plan_path(ctx, rec, names, valid, back[-1], [home], len(rec.queries))
-                if res.ok:
-                    break
-            if res is not None and res.ok:
-                break
-        if res is None or not res.ok:
-            return None
-        vel = ctx.velocity(names)
-        steps += [timed(ctx, names, back, vel, slow=0.5), timed(ctx, names, res.path, vel, slow=0.6)]
+        end = stow_end(steps)
+        with ctx.assume(tuple(end), tuple(end.values()), {}):
+            for hand in later:
+                names = arm_joints(hand)
+                res = plan_path(ctx, rec, names, ctx.validity(names), ctx.joint_positions(names), [ctx.home(names)])
+                if not res.ok:
+                    return None
+                steps.append(timed(ctx, names, res.path, slow=0.6))
     return steps
+
+
+def _free_arm_home(ctx: Ctx, rec: Recorder, hand: str, home: bool = True) -> list[Step] | None:
+    """An empty arm backs off what it let go and goes home (``home`` False: only backs off to where it
+    is free), or None."""
+    pose = ctx.tool_pose(hand)
+    axis = matrix_from_quat(pose[1])[:, 2]
+    # out of the handle it let go: back along the approach axis (or level, or up), then home; an arm
+    # wound near a joint limit by a door's arc may need the waist for the first straight centimetres
+    moves = [axis * -0.10, axis * -0.15, np.array([-axis[0], -axis[1], 0.0]) * 0.1, np.array([0.0, 0.0, 0.06]), axis * -0.05, None]
+    for waist in (False, True):
+        names = arm_joints(hand, waist)
+        q, goal = ctx.joint_positions(names), ctx.home(names)
+        valid = ctx.validity(names)
+        for dv in moves:
+            back = [q] if dv is None else cartesian_path(ctx, hand, names, q, pose, (tuple(np.asarray(pose[0]) + dv), pose[1]),
+                                                         n=4, use_waist=waist)
+            if back is None:
+                continue
+            with valid.preserved():
+                if not valid(back[-1]):
+                    continue
+            if not home:
+                if dv is None or waist:
+                    continue  # it must move off, with the arm alone (the carried load's arm plans with the waist)
+                return [timed(ctx, names, back, slow=0.5)]
+            res = plan_path(ctx, rec, names, valid, back[-1], [goal])
+            if res.ok:
+                return [timed(ctx, names, back, slow=0.5), timed(ctx, names, res.path, slow=0.6)]
+    return None
 
 
 def _carried_rects(ctx: Ctx, msg: BehaviorMessage, stow: Sequence[Step]) -> list[tuple]:
     """What the hands carry, where it is once the arms are stowed: its name, a base-frame rectangle
     (centre x, y, half sizes x, y) and its height range (z0, z1) in the world."""
-    from sim.types import BASE_JOINTS, TOOL_LINKS
 
-    world = getattr(ctx, "world", None)
-    if world is None:
-        return []
     end: dict[str, float] = {}
     for st in stow:  # the joints as the stow steps leave them
         if st.trajectory is not None:
@@ -414,7 +439,7 @@ def _carried_rects(ctx: Ctx, msg: BehaviorMessage, stow: Sequence[Step]) -> list
     objs = {o.name: o for o in msg.dynamic_objects}
     out = []
     for hand in TOOL_LINKS:
-        held = world.held_by(hand)
+        held = ctx.held_by(hand)
         if not held or held not in objs:
             continue
         t0 = ctx.tool_pose(hand)
@@ -465,12 +490,10 @@ def _carry_clear(valid: Callable[[Sequence[float]], bool], rects: Sequence[tuple
 def _offer_point(ctx: Ctx, msg: BehaviorMessage, stow: Sequence[Step]) -> tuple[float, float] | None:
     """Base-frame (x, y), once the arms are stowed, of the handle a person will take of what a hand
     holds by another handle (a tray); None when nothing is held that way."""
-    from sim.types import BASE_JOINTS, TOOL_LINKS
 
-    world = getattr(ctx, "world", None)
     objs = {o.name: o for o in msg.dynamic_objects}
     for hand in TOOL_LINKS:
-        held = world.held_by(hand) if world is not None else None
+        held = ctx.held_by(hand)
         if held not in objs:
             continue
         t0 = ctx.tool_pose(hand)
@@ -512,21 +535,17 @@ def _handover_room(valid: Callable[[Sequence[float]], bool], reach: Sequence[Seq
 
 def _held_name(ctx: Ctx) -> str | None:
     """What a robot hand holds (the first hand that holds something)."""
-    from sim.types import TOOL_LINKS
 
-    world = getattr(ctx, "world", None)
-    return next((world.held_by(h) for h in TOOL_LINKS if world is not None and world.held_by(h)), None)
+    return next((ctx.held_by(h) for h in TOOL_LINKS if ctx.held_by(h)), None)
 
 
 def _held_off_centre(ctx: Ctx, msg: BehaviorMessage) -> float:
     """How far from the hand the frame of what it holds lies (a tray held by its handle: its middle is offered)."""
-    from sim.types import TOOL_LINKS
 
-    world = getattr(ctx, "world", None)
     objs = {o.name: o for o in msg.dynamic_objects}
     out = 0.0
     for hand in TOOL_LINKS:
-        held = world.held_by(hand) if world is not None else None
+        held = ctx.held_by(hand)
         if held in objs:
             t = ctx.tool_pose(hand)[0]
             out = max(out, math.hypot(t[0] - objs[held].pose.xyz[0], t[1] - objs[held].pose.xyz[1]))
@@ -554,12 +573,11 @@ def _length(path: Sequence[Sequence[float]]) -> float:
 
 def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
     """RRT* in SE(2) over the 2D map to a pose in front of the target, arriving along its approach line."""
-    from sim.types import BASE_JOINTS
 
     rec = Recorder("MoveBase", opts)
     stow = _stow_arms(ctx, rec, msg)
     if stow is None:
-        return rec.fail("cannot lift the held object or bring the free arm home before driving")
+        return rec.fail("cannot lift the held object or bring the free arm home before driving", "blocked")
     boxes, leaves = _footprints(msg)
     valid = base_validity(boxes, tall=leaves)
     start = ctx.joint_positions(BASE_JOINTS)
@@ -603,14 +621,64 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         goal_valid = _one_arm_clear(goal_valid, on)
     offer = _offer_point(ctx, msg, stow)
     goals = base_goal(msg, goal_valid, baseline, offer=offer, offer_valid=offer_valid)
-    if not goals:
-        return rec.fail(GOAL_COLLISION if msg.target_object else "no goal position")
+    serve = [] if baseline else arm_actions(msg)  # every arm action before the next base move
+    nxt = serve[0] if serve else None
+    point = target_point(nxt) if nxt is not None else None
+    arms = stow_end(stow)
+    # the natural stances first, then stances drawn round where the next arm action works
+    more: Iterator[tuple[float, float, float]] = iter(())
+    if point is not None:
+        hand = nxt.hand or "right_hand"  # type: ignore[union-attr]
+        sh = _in_base_frame(ctx, ctx.shoulder(hand))
+        more = (st.pose for st in stances(point, STANCE_REACH, goal_valid, home_yaw_towards(start, point),
+                                         seed=opts.seed, offset=sh))
+    if not goals and point is None:
+        return rec.fail(GOAL_COLLISION if msg.target_object else "no goal position", NO_STANCE,
+                        msg.target_object.name if msg.target_object else "")
     xs = [b[0] for b in boxes] + [b[2] for b in boxes] + [start[0], *(g[0] for g in goals)]
     ys = [b[1] for b in boxes] + [b[3] for b in boxes] + [start[1], *(g[1] for g in goals)]
+    if point is not None:
+        xs += [point[0] - 1.0, point[0] + 1.0]
+        ys += [point[1] - 1.0, point[1] + 1.0]
     bounds = (min(xs) - 1.0, min(ys) - 1.0, max(xs) + 1.0, max(ys) + 1.0)
     base_opts = replace(opts, planner="rrtstar" if opts.planner == "rrtconnect" else opts.planner, simplify="shortcut")
-    reason = NO_PATH
-    for g in goals:
+    reason, kind = NO_PATH, NO_WAY
+    # stances the arm alone serves first, then ones the waist must help at, then (last) ones where only a
+    # movable thing stands in the next action's way (the plan will learn of it there); checked lazily
+    pool = list(itertools.islice(itertools.chain(goals, more), MAX_LOOK)) if serve else list(goals)
+    pool = [g for g in pool if not any(math.hypot(g[0] - x, g[1] - y) < AVOID_M for x, y in msg.avoid_stances)]
+    fallback: list[tuple[float, float, float]] = []
+    tried: set[tuple[float, float, float]] = set()
+    verdicts: dict[tuple[Any, ...], str] = {}
+
+    def serving() -> Iterator[tuple[float, float, float]]:
+        nonlocal reason, kind
+        if not serve:
+            yield from pool
+            return
+        for waist in (False, True):
+            for g in pool:
+                if g in tried:
+                    continue
+                key = (g, waist if not all(m.behavior in WAIST_BLIND for m in serve) else None)
+                if key not in verdicts:
+                    verdicts[key] = feasible_for_all(ctx, rec, g, serve, arms, msg.person_reach, waist)
+                elif waist:
+                    continue  # the same verdict as without the waist: said already
+                verdict = verdicts[key]
+                if verdict == FEASIBLE:
+                    yield g
+                    continue
+                rec.reject(f"{nxt.action} {verdict} from there{'' if waist else ' (arm alone)'}")  # type: ignore[union-attr]
+                if verdict == MOVABLE_IN_WAY and g not in fallback:
+                    fallback.append(g)
+        reason, kind = f"no stance from which {nxt.action} is feasible", NO_STANCE  # type: ignore[union-attr]
+        yield from fallback[:MAX_FALLBACK]
+
+    for g in serving():
+        if g in tried:
+            continue
+        tried.add(g)
         rec.candidates += 1
         pre = (g[0] - 0.25 * math.cos(g[2]), g[1] - 0.25 * math.sin(g[2]), g[2])  # back off along the heading
         last = [pre, g]
@@ -628,8 +696,17 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         if not _path_free(valid, path[len(escape):]):
             reason = GOAL_COLLISION
             continue
-        steps = [*stow, timed(ctx, BASE_JOINTS, path, ctx.velocity(BASE_JOINTS), acc_factor=1.0, slow=0.8)]
+        steps = [*stow, timed(ctx, BASE_JOINTS, path, slow=0.8, acc_factor=1.0)]
         return rec.done(steps, goal=g)
-    return rec.fail(reason)
+    subject = (nxt.target_object.name if nxt is not None and nxt.target_object is not None
+               else msg.target_object.name if msg.target_object is not None else "")
+    return rec.fail(reason, kind, subject, nxt.hand or "" if nxt is not None else "", stance=tuple(start))  # type: ignore[arg-type]
+
+
+def _in_base_frame(ctx: Ctx, p: Sequence[float]) -> tuple[float, float]:
+    """A world point's (x, y) in the base frame as the base stands now."""
+    bx, by, yaw = ctx.joint_positions(BASE_JOINTS)
+    dx, dy = p[0] - bx, p[1] - by
+    return (dx * math.cos(yaw) + dy * math.sin(yaw), -dx * math.sin(yaw) + dy * math.cos(yaw))
 
 

@@ -65,6 +65,18 @@ def matrix_from_rpy(rpy: Sequence[float]) -> np.ndarray:
     )
 
 
+def matrix_of(pose: "object") -> np.ndarray:
+    """The rotation of a perceived pose (``Pose6D``): from its quaternion when it has one, else its rpy."""
+    q = getattr(pose, "quat", None)
+    return matrix_from_quat(q) if q is not None else matrix_from_rpy(getattr(pose, "rpy"))
+
+
+def rpy_of(m: np.ndarray) -> tuple[float, float, float]:
+    """Roll-pitch-yaw (rad) of a rotation matrix (the inverse of :func:`matrix_from_rpy`)."""
+    pitch = math.asin(max(-1.0, min(1.0, -float(m[2, 0]))))
+    return (math.atan2(float(m[2, 1]), float(m[2, 2])), pitch, math.atan2(float(m[1, 0]), float(m[0, 0])))
+
+
 def side_grasp(approach_yaw: float, down_x: bool = True, pitch: float = 0.0) -> np.ndarray:
     """Tool frame for a side grasp: +z (approach) along ``approach_yaw``, tipped down by ``pitch``; y (closing) horizontal.
 

@@ -11,69 +11,18 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any, Mapping, Sequence
 
-Vec3 = tuple[float, float, float]
+from planner.motion.library import behavior_of
+from sim.types import AffordanceMsg, ObjectMsg, Pose6D, Vec3, WorldView
+
+__all__ = ["AffordanceMsg", "ObjectMsg", "Pose6D", "WorldView", "BehaviorMessage", "build_message", "parse_constraints"]
 
 ROBOT_HANDS = ("left_hand", "right_hand")
 HELD_OFF_CENTRE = 0.12  # m: an object held this far (horizontally) from its frame is held at its edge (a tray by a handle)
 # robot groups a message may name: single arms, both arms, optionally with the waist, or the base
 ROBOT_GROUPS = ("left_arm", "right_arm", "dual_arm", "left_arm_waist", "right_arm_waist", "dual_arm_waist", "base")
-
-
-@dataclass(frozen=True)
-class Pose6D:
-    """Position (m) and roll-pitch-yaw (rad) in the world frame."""
-
-    xyz: Vec3
-    rpy: Vec3 = (0.0, 0.0, 0.0)
-
-
-@dataclass(frozen=True)
-class AffordanceMsg:
-    """One affordance part as perceived: its box's centre pose and full size in the world frame."""
-
-    name: str
-    kind: str  # contain, grasp, wrap, support, door_handle, ...
-    pose: Pose6D
-    size: Vec3
-
-
-@dataclass(frozen=True)
-class ObjectMsg:
-    """An object: 6D pose, axis-aligned bounding box (world), affordances."""
-
-    name: str
-    pose: Pose6D
-    box: tuple[Vec3, Vec3]  # (min corner, max corner)
-    affordances: tuple[AffordanceMsg, ...] = ()
-    static: bool = False  # fixed furniture (table, fridge body), part of the 2D map
-    hinge: tuple[Vec3, Vec3] | None = None  # a door's hinge: a point on its axis and the axis (world)
-    door_angle: float | None = None  # rad, 0 = closed
-    footprint: tuple[float, float, float, float] | None = None  # xy box of the parts low enough to meet the base
-
-    def affordance(self, kind: str) -> AffordanceMsg | None:
-        """The first affordance of ``kind`` (or named ``kind``), if the object has one."""
-        for a in self.affordances:
-            if a.kind == kind or a.name == kind:
-                return a
-        return None
-
-
-@dataclass(frozen=True)
-class WorldView:
-    """What perception reports, as plain data (world frame, metres, radians)."""
-
-    objects: Mapping[str, ObjectMsg]
-    base: tuple[float, float, float]  # robot base x, y, yaw
-    tools: Mapping[str, Pose6D] = field(default_factory=dict)  # robot hand -> tool pose
-    holding: Mapping[str, str] = field(default_factory=dict)  # robot hand -> object it holds
-    person_hands: Mapping[str, Mapping[str, Vec3]] = field(default_factory=dict)  # person -> side -> hand position
-    extended: Mapping[str, str] = field(default_factory=dict)  # person -> side of the extended hand
-    door_angles: Mapping[str, float] = field(default_factory=dict)  # object -> door angle (rad)
-    person_reach: Mapping[str, Mapping[str, Vec3]] = field(default_factory=dict)  # person -> side -> held-out hand point
-    person_arc: Mapping[str, Mapping[str, tuple[Vec3, ...]]] = field(default_factory=dict)  # ... and lower along the arm's sweep
 
 
 @dataclass(frozen=True)
@@ -99,6 +48,17 @@ class BehaviorMessage:
     # driving to a person: where their hands go when held out (a handover follows); handing over to a held-out
     # hand: the points the receiving hand can reach along its arm's sweep, held out first
     person_reach: tuple[Vec3, ...] = ()
+    # what the action library says the primitive makes true and false (observable atoms): what its motion must achieve
+    effects_add: tuple[str, ...] = ()
+    effects_del: tuple[str, ...] = ()
+    # the messages of the primitives that follow it (up to the next base move): a base move looks ahead at them
+    then: tuple["BehaviorMessage", ...] = ()
+    # base stances (x, y) the rules say not to take again (an arm motion found no way from there)
+    avoid_stances: tuple[tuple[float, float], ...] = ()
+    # a handover to a person: each of the person's hands' sweep (held out first), whichever side takes it
+    person_arcs: tuple[tuple[Vec3, ...], ...] = ()
+    # motions of this primitive carried out before whose effect was not perceived (their details): draw others
+    tried: tuple[Mapping[str, Any], ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         """A JSON-friendly summary for traces."""
@@ -116,10 +76,13 @@ class BehaviorMessage:
             "dynamic_objects": [o.name for o in self.dynamic_objects],
             "constraints": [list(c) for c in self.constraints], "args": list(self.args),
             "person_reach": [list(p) for p in self.person_reach],
+            "effects_add": list(self.effects_add), "effects_del": list(self.effects_del),
+            "then": [m.action for m in self.then],
         }
 
 
 _CONSTRAINT = re.compile(r"^\s*constraint\(\s*(\w+)\s*,\s*(\w+)\s*,\s*(\w+)\s*\)\s*$")
+_STANCE = re.compile(r"^s\((-?\d+),(-?\d+)\)$")
 
 
 def parse_constraints(constraints: Sequence[tuple[str, str] | str]) -> tuple[tuple[str, str], ...]:
@@ -179,6 +142,7 @@ def build_message(
     constraints: Sequence[tuple[str, str] | str],
     world_view: WorldView,
     behavior: str = "",
+    effects: tuple[Sequence[str], Sequence[str]] = ((), ()),
 ) -> BehaviorMessage:
     """Fill a behavior message from a primitive step and perception, then apply its constraints.
 
@@ -193,10 +157,9 @@ def build_message(
     :param args: its arguments as atoms' text (``left_hand``, ``obj_mug``, ``obj_human``).
     :param constraints: inherited ``(key, value)`` pairs (or ``constraint(A,K,V)`` strings).
     :param world_view: perception in the world frame.
-    :param behavior: the behavior module named by the action library (default from the name).
+    :param behavior: the behavior module (default: the one the project's action library names, ``behavior/2``).
+    :param effects: the primitive's observable effects (atoms it adds, atoms it deletes).
     """
-    from planner.motion.behaviors import behavior_for
-
     cons = parse_constraints(constraints)
     objs = world_view.objects
     hand = next((a for a in args if a in ROBOT_HANDS), None)
@@ -207,6 +170,7 @@ def build_message(
     destination = objs[named[1]] if len(named) > 1 else None
     person = next((a for a in args if a in people), "")
     applied: list[tuple[str, str]] = []
+    avoid: list[tuple[float, float]] = []
     affordance = ""
     dual = False
     goal_name = person
@@ -218,6 +182,9 @@ def build_message(
             dual = value.startswith("dual")
         elif key == "goal_position":
             goal_name = value
+        elif key == "avoid_stance" and _STANCE.match(value.replace(" ", "")):
+            m = _STANCE.match(value.replace(" ", ""))
+            avoid.append((int(m.group(1)) / 1000.0, int(m.group(2)) / 1000.0))  # type: ignore[union-attr]
         elif key == "target_object" and value in objs:
             if primitive_name.startswith("pour"):  # pour into it; what is poured is what the hand holds
                 destination = objs[value]
@@ -235,6 +202,7 @@ def build_message(
         target = objs.get(held, target)  # what is carried is what the hand holds
     goal_object = person
     reach: tuple[Vec3, ...] = ()
+    arcs: tuple[tuple[Vec3, ...], ...] = ()
     if goal_name == "person_hand":
         p = person or next(iter(world_view.extended), "")
         goal_object = p
@@ -244,6 +212,7 @@ def build_message(
     elif primitive_name.startswith("transfer") and world_view.person_reach.get(person):
         goal_name, goal = "person_reach", Pose6D(_nearer_reach(world_view, person, held, hand or ""))  # where the nearer hand reaches
         reach = tuple(world_view.person_arc.get(person, {}).get(_nearer_side(world_view, person, held, hand or ""), ()))
+        arcs = tuple(tuple(pts) for _, pts in sorted(world_view.person_arc.get(person, {}).items()))
     elif person and person in objs:
         goal = objs[person].pose
     elif primitive_name.startswith("transfer") and destination is not None:
@@ -263,7 +232,7 @@ def build_message(
     dynamic = tuple(o for n, o in sorted(objs.items()) if not o.static and n not in acted)
     return BehaviorMessage(
         action=primitive_name,
-        behavior=behavior or behavior_for(primitive_name),
+        behavior=behavior or behavior_of(primitive_name),
         robot_group=group,
         hand=hand,
         current_position=current,
@@ -279,6 +248,10 @@ def build_message(
         constraints=tuple(applied),
         args=tuple(args),
         person_reach=reach,
+        effects_add=tuple(effects[0]),
+        effects_del=tuple(effects[1]),
+        avoid_stances=tuple(avoid),
+        person_arcs=arcs,  # type: ignore[arg-type]
     )
 
 

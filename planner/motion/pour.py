@@ -27,11 +27,12 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from planner.motion.arm import ARM_SPEED, LIFT_M, SLOW, _pose_of, arm_joints, lift
-from planner.motion.geometry import lerp, matrix_from_quat, matrix_from_rpy, rot_axis, rot_z, slerp, wrap_angle, yaw_of
+from planner.motion.context import Ctx
+from planner.motion.geometry import lerp, matrix_from_quat, matrix_of, quat_from_matrix, rot_axis, rot_z, slerp, wrap_angle, yaw_of
 from planner.motion.message import BehaviorMessage, ObjectMsg
 from planner.motion.ompl_backend import PlanOptions
-from planner.motion.plan_util import GOAL_COLLISION, NO_IK, NOT_HELD, Ctx, MotionResult, Recorder, Step, plan_path, timed
+from planner.motion.results import GOAL_COLLISION, NO_IK, NOT_HELD, UNSUPPORTED, MotionResult, Recorder, Step
+from planner.motion.skills import ARM_SPEED, LIFT_M, SLOW, arm_joints, lift_path, plan_path, timed
 from sim.types import WAIST_JOINTS
 
 POUR_TILT = math.radians(120.0)
@@ -55,6 +56,7 @@ JUMP_RAD = 0.6  # a larger joint change between two tilt steps is a branch flip,
 CHECK_RAD = 0.02  # joint spacing of the collision checks along the tilt
 LIFTS_M = (LIFT_M, 0.05, 0.035)  # straight lifts off the table tried, the usual one first
 CARRY_STEPS = 8  # IK waypoints of the straight carry to the pre-pour pose
+TRIED_RAD = math.radians(10.0)  # a pour turned and tipped this near one that did not fill the cup counts as that one
 
 
 def clearance(theta: float, height: float, reach: float) -> float:
@@ -73,7 +75,7 @@ def _lip_point(src: ObjectMsg) -> np.ndarray:
     """The spout's rim in the world: its box's outer edge along the object's front (x) axis."""
     spout = src.affordance("pour")
     if spout is not None:
-        return np.asarray(spout.pose.xyz) + matrix_from_rpy(src.pose.rpy)[:, 0] * (spout.size[0] / 2)
+        return np.asarray(spout.pose.xyz) + matrix_of(src.pose)[:, 0] * (spout.size[0] / 2)
     c = src.affordance("contain")
     if c is not None:
         return np.asarray(c.pose.xyz) + np.array([0.0, 0.0, c.size[2] / 2])
@@ -111,17 +113,17 @@ class TiltGeometry:
         its spout is.
         """
         op = np.asarray(src.pose.xyz, float)
-        r_obj = matrix_from_rpy(src.pose.rpy)
+        r_obj = matrix_of(src.pose)
         up = r_obj[:, 2]
         tip = math.acos(max(-1.0, min(1.0, float(up[2]))))
         if tip > 1e-6:
             r_obj = rot_axis(np.cross(up, [0.0, 0.0, 1.0]), tip) @ r_obj
-        lip_o = matrix_from_rpy(src.pose.rpy).T @ (lip_w - op)
+        lip_o = matrix_of(src.pose).T @ (lip_w - op)
         d = r_obj @ np.array([lip_o[0], lip_o[1], 0.0])  # horizontal: r_obj's z is vertical now
         if np.linalg.norm(d) < 1e-3:  # no spout: pour over its rim towards the target
             d = np.asarray(top, float) - op
             d[2] = 0.0
-        r_msg = matrix_from_rpy(src.pose.rpy)
+        r_msg = matrix_of(src.pose)
         spout = src.affordance("pour")
         edge = np.array([0.0, spout.size[1] / 2, 0.0]) if spout is not None else np.zeros(3)
         return TiltGeometry(op, r_obj, lip_o, r_msg.T @ (np.asarray(tool[0]) - op), r_msg.T @ matrix_from_quat(tool[1]),
@@ -144,7 +146,8 @@ class TiltGeometry:
         r_k = rot_axis(axis, theta) @ rot_z(turn) @ self.r_obj
         lip_k = self.top - d_t * POUR_BACK + np.array([0.0, 0.0, lip + clearance(theta, self.height, self.reach)])
         o_k = lip_k - r_k @ self.pivot(turn, skew)
-        return _pose_of(r_k @ self.rel_r, o_k + r_k @ self.rel_p)
+        p = o_k + r_k @ self.rel_p
+        return tuple(float(v) for v in p), quat_from_matrix(r_k @ self.rel_r)
 
     def pivot(self, turn: float, skew: float = 0.0) -> np.ndarray:
         """The point (object frame) the tilt turns about and holds over the pour point: the lip, or with
@@ -226,6 +229,7 @@ class _Search:
     """One pour search: the geometry, the hand and the joint groups with their validity functions."""
 
     ctx: Ctx
+    rec: Recorder
     hand: str
     held: str
     geo: TiltGeometry
@@ -242,7 +246,7 @@ class _Search:
             now = self.ctx.joint_positions(names)
             start += now[len(main):]
             pose = self.ctx.tool_pose(other) if other else ()
-            self.groups[waist] = _Group(names, start, now, self.ctx.validity(names, held=[self.held]), len(main), other, pose)
+            self.groups[waist] = _Group(names, start, now, self.rec.watch(self.ctx.validity(names, held=[self.held])), len(main), other, pose)
         return self.groups[waist]
 
     def solve(self, g: _Group, pose: tuple, prev: tuple[float, ...], quick: bool, waist: bool) -> tuple[float, ...] | None:
@@ -340,18 +344,32 @@ class _Search:
             valid.set(g.now)
 
 
-def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
-    """Bring the held drink's lip over the target's contain box and tilt it there, then tilt back."""
-    rec = Recorder("PourObject", opts)
+@dataclass
+class _Pour:
+    """What a pour search starts from: the lift, the tilt search and the candidates (turn, skew, waist)."""
+
+    hand: str
+    held: str
+    dest: ObjectMsg
+    top: np.ndarray
+    names: tuple[str, ...]
+    lifted: list
+    search: _Search
+    cands: list[tuple[float, float, bool]]
+    tilt_now: float
+
+
+def _pour_setup(msg: BehaviorMessage, ctx: Ctx, rec: Recorder, baseline: bool = False) -> _Pour | MotionResult:
+    """The lift and the tilt search of a pour from where the hand holds the drink now, or the failure."""
     hand, held = msg.hand or "left_hand", msg.held_object
     dest, src = msg.destination, msg.target_object
     if not held or src is None or src.name != held:
         return rec.fail(NOT_HELD)
     if dest is None:
-        return rec.fail("no container to pour into")
+        return rec.fail("no container to pour into", UNSUPPORTED, held)
     box = dest.affordance("contain")
     if box is None:
-        return rec.fail(f"{dest.name} has no contain affordance")
+        return rec.fail(f"{dest.name} has no contain affordance", UNSUPPORTED, dest.name)
     lip_w = _lip_point(src)
     top = np.asarray(box.pose.xyz) + np.array([0.0, 0.0, box.size[2] / 2])
     half = 0.5 * min(box.size[0], box.size[1])
@@ -360,26 +378,57 @@ def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: boo
     names = arm_joints(hand)
     lifted, rise = None, 0.0
     for rise in LIFTS_M:  # a carton taken high may meet the arm above it before the full lift
-        lifted = lift(ctx, rec, msg, hand, names, held, rise)
+        lifted = lift_path(ctx, rec, msg, hand, names, held, rise)
         if lifted is not None:
             break
     if lifted is None:
-        return rec.fail("cannot lift the object off its support")
+        return rec.fail("cannot lift the object off its support", "blocked", held, hand)
     q_up = tuple(lifted[-1])
     with ctx.assume(names, q_up, {}):
         tool = ctx.tool_pose(hand)
     src_up = replace(src, pose=replace(src.pose, xyz=(src.pose.xyz[0], src.pose.xyz[1], src.pose.xyz[2] + rise)))
     geo = TiltGeometry.of(src_up, lip_w + np.array([0.0, 0.0, rise]), top, reach, tool)
-    search = _Search(ctx, hand, held, geo, half, q_up, {})
+    search = _Search(ctx, rec, hand, held, geo, half, q_up, {})
     # most natural first: the spout turned to face the target from where the hand holds the drink
     prefer = wrap_angle(yaw_of(top[:2] - np.asarray(tool[0][:2])) - yaw_of(geo.spout))
     turns = [prefer + math.radians(t) for t in TURNS_DEG]
     if baseline:
         turns.sort()
-    reason = NO_IK
-    lift_step = timed(ctx, names, lifted, ctx.velocity(names), slow=SLOW)
     tilt_now = math.acos(max(-1.0, min(1.0, math.cos(src.pose.rpy[0]) * math.cos(src.pose.rpy[1]))))
     cands = [(turn, math.radians(skew), waist) for turn in turns for skew in SKEWS_DEG for waist in (False, True)]
+    # a pour carried out before that did not fill the cup is not repeated: another turn or tip is drawn
+    done = [(float(t.get("turn", 0.0)), float(t.get("skew", 0.0))) for t in msg.tried if "turn" in t]
+    cands = [c for c in cands if not any(abs(wrap_angle(c[0] - t)) < TRIED_RAD and abs(c[1] - k) < TRIED_RAD for t, k in done)]
+    return _Pour(hand, held, dest, top, names, lifted, search, cands, tilt_now)
+
+
+def pour_feasible(msg: BehaviorMessage, ctx: Ctx, rec: Recorder, tries: int = 8) -> bool:
+    """Whether the pour of ``msg`` has a free, reachable tilt from where the hand holds the drink now,
+    among its first ``tries`` candidates (the tilt only, no path to it): a grasp's look-ahead."""
+    got = _pour_setup(msg, ctx, rec)
+    if isinstance(got, MotionResult):
+        return False
+    for turn, skew, waist in got.cands[:tries]:
+        for lip in LIP_HEIGHTS:
+            tilt, _, why = got.search.tilt(turn, lip, waist, skew)
+            if tilt is not None:
+                return True
+            if why == NO_IK:
+                break
+    return False
+
+
+def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
+    """Bring the held drink's lip over the target's contain box and tilt it there, then tilt back."""
+    rec = Recorder("PourObject", opts)
+    got = _pour_setup(msg, ctx, rec, baseline)
+    if isinstance(got, MotionResult):
+        return got
+    hand, held, dest, top, names, lifted, search = got.hand, got.held, got.dest, got.top, got.names, got.lifted, got.search
+    reason = NO_IK
+    lift_step = timed(ctx, names, lifted, slow=SLOW)
+    tilt_now = got.tilt_now
+    cands = got.cands
     for turn, skew, waist in cands:  # the waist adds the reach a pour over the target may need
         for lip in LIP_HEIGHTS:
             rec.candidates += 1
@@ -393,19 +442,16 @@ def pour_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: boo
             jn, start = g.names, g.start
             upright = ctx.validity(jn, held=[held], max_tilt=tilt_now + CARRY_TILT)
             way = None if baseline else search.carry(g, tilt[0], waist, upright)
-            rec.checks += upright.checks
+            rec.watch(upright)
             if way is None:  # the straight way is blocked: search
-                res = plan_path(ctx, rec, jn, upright, start, [tilt[0]], len(rec.queries))
+                res = plan_path(ctx, rec, jn, upright, start, [tilt[0]])
                 if not res.ok:
                     reason = res.reason
                     continue
                 way = list(res.path)
-            vel = ctx.velocity(jn)
-            steps = [lift_step, timed(ctx, jn, way, vel, slow=ARM_SPEED),
+            steps = [lift_step, timed(ctx, jn, way, slow=ARM_SPEED),
                      Step("move", steady(jn, tilt, POUR_TILT_S, flow_weights(angles))), Step("wait", seconds=POUR_WAIT_S),
-                     timed(ctx, jn, list(reversed(tilt)), vel, slow=SLOW)]
-            rec.checks += sum(gr.valid.checks for gr in search.groups.values())
+                     timed(ctx, jn, list(reversed(tilt)), slow=SLOW)]
             return rec.done(steps, pour_point=tuple(float(v) for v in top), into=dest.name, turn=float(turn), lip=lip,
                             waist=waist, skew=float(skew), joints=jn)
-    rec.checks += sum(gr.valid.checks for gr in search.groups.values())
-    return rec.fail(reason)
+    return rec.fail(reason, subject=dest.name, hand=hand)
