@@ -63,12 +63,12 @@ def machine() -> dict[str, Any]:
     return {"platform": platform.platform(), "python": platform.python_version(), "cpus": os.cpu_count()}
 
 
-def _trial(case: int, seed: int, randomize: float, kb: str | None, rules: str | None) -> dict[str, Any]:
+def _trial(case: int, seed: int, randomize: float, kb: str | None, rules: str | None, spread: str = "default") -> dict[str, Any]:
     from planner.runtime import RunOptions, run_command
     from planner.scenario import find_case
 
     sc = find_case(SCENARIOS, case)
-    opts = RunOptions(scene=sc.scene, context=sc.context, seed=seed, kb=kb, rules=rules, randomize=randomize)
+    opts = RunOptions(scene=sc.scene, context=sc.context, seed=seed, kb=kb, rules=rules, randomize=randomize, spread=spread)
     try:
         out = run_command(sc.command, opts)
     except StampError as exc:  # an error is a failed trial, recorded with its reason
@@ -182,7 +182,7 @@ def bench_cases(args: argparse.Namespace) -> int:
         tqdm = None
     bar = tqdm(total=len(jobs), desc="trials", unit="run") if tqdm else None
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [pool.submit(_trial, c, s, args.randomize, args.kb, args.rules) for c, s in jobs]
+        futures = [pool.submit(_trial, c, s, args.randomize, args.kb, args.rules, args.spread) for c, s in jobs]
         for fut in as_completed(futures):
             r = fut.result()
             results[r["case"]].append(r)
@@ -209,7 +209,10 @@ def bench_cases(args: argparse.Namespace) -> int:
         for r in rows:
             w.writerow([r["case"], r["trials"], r["success_rate"]] + [r[f"{m}_s"] for m in MODULES] + list(PAPER[r["case"]]))
     save_chart(rows, out / "table2.png")
+    from sim.types import SPREADS
+
     data = {"kind": "cases", "machine": machine(), "trials": args.trials, "jobs": args.jobs, "randomize": args.randomize,
+            "spread": {"name": args.spread, **vars(SPREADS[args.spread])} if args.spread in SPREADS else args.spread,
             "wall_s": wall, "per_case": rows, "cases_together_s": together, "targets": target_lines(rows),
             "paper": {str(c): dict(zip(("success_rate",) + tuple(f"{m}_s" for m in MODULES), PAPER[c])) for c in cases}}
     (out / "table2.json").write_text(json.dumps(data, indent=2))

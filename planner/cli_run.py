@@ -36,6 +36,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         gif=args.gif,
         gui=args.gui,
         randomize=args.randomize,
+        spread=args.spread,
         max_retries=args.max_retries,
     )
     outcome = run_command(args.cmd, options, trace=None if args.quiet else _print_transition)
@@ -63,8 +64,9 @@ def run_scenario_file(path: str, seed: int | None = None, *, kb: str | None = No
     seeds = [seed] if seed is not None else list(sc.seeds)
     results = []
     for s in seeds:
-        options = RunOptions(scene=sc.scene, context=sc.context, seed=s, kb=kb, rules=rules,
+        options = RunOptions(scene=sc.scene, context=sc.context, seed=s, kb=kb or sc.kb, rules=rules or sc.rules,
                              faults=dict(sc.faults), randomize=float(sc.options.get("randomize", 0.0)),
+                             spread=str(sc.options.get("spread", "default")),
                              max_retries=int(sc.options.get("max_retries", 3)))
         try:
             outcome = plan_command(sc.command, options) if sc.layer == "symbolic" else run_command(sc.command, options)
@@ -115,6 +117,8 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument("--context", action="extend", nargs="+", metavar="ATOM", help="situation facts (ASP atoms)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--randomize", type=float, default=0.0, help="seeded pose randomization scale (0 = scene poses)")
+    p.add_argument("--spread", default="default", help="how far randomization moves things: default (3 cm, 8 deg) or wide "
+                   "(8 cm, 30 deg, people 15 cm)")
     p.add_argument("--max-retries", type=int, default=3)
     p.add_argument("--json", metavar="PATH")
     p.add_argument("--gif", metavar="PATH")
@@ -135,6 +139,8 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", default="out/bench_cases")
     p.add_argument("--json", metavar="PATH")
     p.add_argument("--randomize", type=float, default=1.0, help="pose randomization scale of the trials")
+    p.add_argument("--spread", default="default", help="how far randomization moves things: default (objects 3 cm, 8 deg) or "
+                   "wide (objects 8 cm, 30 deg, people 15 cm)")
     p.set_defaults(handler=_cmd_bench_cases)
 
     p = bench_sub.add_parser("faults", parents=[common], help="success per injected fault kind")

@@ -42,7 +42,8 @@ class RunOptions:
     rules: str | None = None
     gif: str | None = None
     gui: bool = False
-    randomize: float = 0.0  # scale of the seeded pose randomization (1.0 = a few cm and degrees)
+    randomize: float = 0.0  # scale of the seeded pose randomization (1.0 = the spread's offsets)
+    spread: str = "default"  # how far randomization moves things: a name of sim.types.SPREADS (default, wide)
     max_retries: int = 3
     noise: float = 0.0  # perception noise scale
     faults: Mapping[str, Any] = field(default_factory=dict)
@@ -84,7 +85,7 @@ def build_world(km: Any, options: RunOptions) -> Any:
     from rdflib import Literal, Namespace
 
     from reasoner.scene import scene_description
-    from sim.types import SceneSpec
+    from sim.types import SPREADS, SceneSpec
     from sim.world import World
 
     graph = km.scene(options.scene).kb.graph
@@ -99,7 +100,9 @@ def build_world(km: Any, options: RunOptions) -> Any:
             g.add((stamp[ind], stamp[prop], Literal(value)))
         graph = g
     spec = SceneSpec.from_dict(scene_description(graph, options.scene))
-    return World(spec, seed=options.seed, randomize=options.randomize, gui=options.gui)
+    if options.spread not in SPREADS:
+        raise StampError(f"no spread {options.spread!r}; the spreads are: {', '.join(SPREADS)}")
+    return World(spec, seed=options.seed, randomize=options.randomize, gui=options.gui, spread=SPREADS[options.spread])
 
 
 # --------------------------------------------------------------------------- adapters -----------
@@ -121,6 +124,10 @@ class KnowledgePort:
         inf = self.km.infer(self.command, self.scene, percepts, self.context)
         self._last = (key, inf)
         return Beliefs(inf.states, inf.goal, inf.constraints, inf.timings.get("knowledge_reasoning", 0.0), inf)
+
+    def states_of(self, percepts: Sequence[str]) -> tuple[str, ...]:
+        """The states the rules infer from ``percepts`` (a world the behavior manager considers)."""
+        return self.km.infer_states(self.scene, percepts, self.context).states
 
     def bind(self, beliefs: Beliefs, plan: TaskPlanResult) -> Sequence[str]:
         bound = self.km.constraints_for_plan(beliefs.raw, list(plan.compound))
@@ -167,16 +174,18 @@ class PlannerPort:
 class RobotPort:
     """Perception, the behavior manager and the simulated robot."""
 
-    def __init__(self, world: Any, options: RunOptions, injector: Any = None) -> None:
+    def __init__(self, world: Any, options: RunOptions, injector: Any = None, judge: Any = None) -> None:
         from planner.motion.manager import BehaviorManager
         from planner.motion.ompl_backend import PlanOptions
 
         self.world = world
         self.options = options
-        self.behaviors = BehaviorManager(world, PlanOptions(seed=options.seed))
+        self.behaviors = BehaviorManager(world, PlanOptions(seed=options.seed), judge=judge, rules=options.rules)
         # the benchmark's comparison: the same message, the same state, planned by plain OMPL too
-        self.baseline = BehaviorManager(world, PlanOptions(seed=options.seed), baseline=True) if options.shadow_baseline else None
+        self.baseline = (BehaviorManager(world, PlanOptions(seed=options.seed), baseline=True, judge=judge, rules=options.rules)
+                         if options.shadow_baseline else None)
         self.motion_log: list[dict[str, Any]] = []
+        self.tried: dict[str, list[dict[str, Any]]] = {}  # primitive -> motions carried out whose effect was not seen
         self.injector = injector
         self.metrics: dict[str, float] = {}
         self._n = 0
@@ -187,11 +196,29 @@ class RobotPort:
         p = self.world.perceive(noise=noise, seed=self.options.seed * 1000 + self._n)
         return [str(f) for f in p.facts]
 
-    def metric_values(self, action: PrimitiveAction, percepts: Sequence[str]) -> Mapping[str, Any]:
-        from planner.motion.manager import world_view
-        from planner.motion.message import build_message
+    def metric_values(self, action: PrimitiveAction, percepts: Sequence[str],
+                      upcoming: Sequence[PrimitiveAction] = ()) -> Mapping[str, Any]:
+        from dataclasses import replace
 
-        msg = build_message(action.name, action.args, action.constraints, world_view(self.world), action.behavior)
+        from planner.motion.message import build_message
+        from sim.perception import world_view
+
+        view = world_view(self.world)
+
+        def message(a: PrimitiveAction) -> Any:
+            return build_message(a.name, a.args, a.constraints, view, a.behavior, (a.add, a.delete))
+
+        msg = message(action)
+        if action.atom in self.tried:
+            msg = replace(msg, tried=tuple(self.tried[action.atom]))
+        # a base move looks ahead at what follows it, up to the next base move; a grasp at what it is for there
+        then = []
+        for a in upcoming:
+            nxt = message(a)
+            if nxt.robot_group == "base":
+                break
+            then.append(nxt)
+        msg = replace(msg, then=tuple(then))
         return {"message": msg}
 
     def plan_motion(self, action: PrimitiveAction, values: Mapping[str, Any]) -> MotionOutcome:
@@ -200,7 +227,18 @@ class RobotPort:
         res = self.behaviors.plan(msg, seed=self.options.seed)
         if plain is not None:
             self.motion_log.append({"primitive": action.atom, "stamp": _motion_figures(res), "baseline": _motion_figures(plain)})
-        return MotionOutcome(res.ok, res.planning_time, res.reason, res, msg.as_dict())
+        failure = {}
+        if res.failure is not None:
+            f = res.failure
+            # an arm motion failed where the base stands now (a base move's own failure has no stance to avoid)
+            stance = None if msg.robot_group == "base" else list(self.world.robot.base_pose())
+            failure = {"kind": f.kind, "subject": f.subject, "blockers": list(f.blockers), "hand": f.hand, "stance": stance}
+        return MotionOutcome(res.ok, res.planning_time, res.reason, res, msg.as_dict(), failure)
+
+    def effect_failed(self, action: PrimitiveAction, motion: MotionOutcome) -> None:
+        """The motion was carried out and its effect not perceived: a behavior draws another next time."""
+        details = getattr(motion.plan, "details", None) or {}
+        self.tried.setdefault(action.atom, []).append({k: v for k, v in details.items() if isinstance(v, (int, float, str))})
 
     def execute(self, action: PrimitiveAction, motion: MotionOutcome) -> ExecOutcome:
         from planner.metrics import measure
@@ -243,6 +281,7 @@ def _outcome(command: str, options: RunOptions, rec: Any) -> dict[str, Any]:
         "final_states": list(rec.final_states),
         "transitions": [t.as_dict() for t in rec.transitions],
         "retries": rec.retries,
+        "revisions": rec.revisions,  # re-plans for what an action revealed (they spend no retry)
         "replans": rec.replans,
         "feedback": list(rec.feedback),
         "success": rec.success,
@@ -276,9 +315,10 @@ def run_command(command: str, options: RunOptions = RunOptions(), trace: Callabl
             injector = FaultInjector(world, dict(options.faults), options.seed)
         if options.gif:
             world.start_recording()
-        robot = RobotPort(world, options, injector)
+        knowledge = KnowledgePort(km, command, options.scene, options.context)
+        robot = RobotPort(world, options, injector, judge=knowledge.states_of)
         machine = SystemManager(
-            KnowledgePort(km, command, options.scene, options.context),
+            knowledge,
             PlannerPort(options.rules),
             robot,
             max_retries=options.max_retries,

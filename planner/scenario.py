@@ -15,7 +15,7 @@ from typing import Any, Mapping, Sequence
 
 from reasoner.errors import ScenarioError
 
-_KNOWN_KEYS = {"case", "description", "scene", "command", "context", "layer", "seeds", "expect", "faults", "options"}
+_KNOWN_KEYS = {"case", "description", "scene", "command", "context", "layer", "seeds", "expect", "faults", "options", "kb", "rules"}
 _EXPECT_KEYS = {
     "goal",
     "constraints",
@@ -52,6 +52,8 @@ class Scenario:
     expect: Mapping[str, Any] = field(default_factory=dict)
     faults: Mapping[str, Any] = field(default_factory=dict)
     options: Mapping[str, Any] = field(default_factory=dict)
+    kb: str | None = None  # an ontology folder of its own (relative to the file), e.g. one that extends the project's
+    rules: str | None = None  # a rule folder of its own (relative to the file)
 
     @property
     def name(self) -> str:
@@ -109,6 +111,14 @@ def load_scenario(path: str | Path) -> Scenario:
     options = data.get("options", {})
     if not isinstance(faults, dict) or not isinstance(options, dict):
         raise ScenarioError(f"{p}: [faults] and [options] must be tables")
+    folders: dict[str, str | None] = {}
+    for key in ("kb", "rules"):
+        value = data.get(key)
+        if value is not None and not isinstance(value, str):
+            raise ScenarioError(f"{p}: '{key}' must be a folder (a string, relative to the scenario file)")
+        folders[key] = None if value is None else str((p.parent / value).resolve())
+        if value is not None and not Path(folders[key]).is_dir():  # type: ignore[arg-type]
+            raise ScenarioError(f"{p}: '{key}' folder {value!r} does not exist")
     return Scenario(
         path=p,
         description=description,
@@ -121,6 +131,8 @@ def load_scenario(path: str | Path) -> Scenario:
         expect=expect,
         faults=faults,
         options=options,
+        kb=folders["kb"],
+        rules=folders["rules"],
     )
 
 

@@ -22,6 +22,7 @@ place first, another hand, ...), never this module.
 from __future__ import annotations
 
 import enum
+import re
 import time
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Mapping, Protocol, Sequence
@@ -114,6 +115,9 @@ class MotionOutcome:
     reason: str = ""
     plan: Any = None  # opaque to the state machine: handed back to ``execute``
     message: Mapping[str, Any] = field(default_factory=dict)  # the behavior message, for the trace
+    # why there is no motion, as data: kind, subject (what it was about), blockers (what was in the way),
+    # hand, stance (x, y, yaw of the base then); the system manager hands it to the task planner as facts
+    failure: Mapping[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -136,7 +140,8 @@ class Planner(Protocol):
 
 class Robot(Protocol):
     def perceive(self) -> Sequence[str]: ...
-    def metric_values(self, action: PrimitiveAction, percepts: Sequence[str]) -> Mapping[str, Any]: ...
+    def metric_values(self, action: PrimitiveAction, percepts: Sequence[str],
+                      upcoming: Sequence[PrimitiveAction] = ()) -> Mapping[str, Any]: ...
     def plan_motion(self, action: PrimitiveAction, values: Mapping[str, Any]) -> MotionOutcome: ...
     def execute(self, action: PrimitiveAction, motion: MotionOutcome) -> ExecOutcome: ...
     def between_actions(self, index: int, action: PrimitiveAction) -> None: ...
@@ -158,6 +163,7 @@ class RunRecord:
 
     transitions: list[Transition] = field(default_factory=list)
     retries: int = 0
+    revisions: int = 0  # re-plans for what an action revealed (not failures: they spend no retry)
     success: bool = False
     failure: str | None = None
     status: str = "running"
@@ -206,6 +212,23 @@ def failure_facts(attempt: int, stage: str, action: "PrimitiveAction", reason: s
             *(f"failed_when({attempt},{a})" for a in states)]
 
 
+_NAME = re.compile(r"^[a-z][A-Za-z0-9_]*$")
+
+
+def motion_failure_facts(attempt: int, failure: Mapping[str, Any]) -> list[str]:
+    """What a behavior said about a motion it did not find, as facts for the rules (rules/README.md):
+    ``motion_failure(N, Kind, Subject)``, ``blocked_by(N, Body)``, ``failed_stance(N, X, Y)`` (mm)."""
+    if not failure or not _NAME.match(str(failure.get("kind", ""))):
+        return []
+    subject = str(failure.get("subject") or "none")
+    out = [f"motion_failure({attempt},{failure['kind']},{subject if _NAME.match(subject) else 'none'})"]
+    out += [f"blocked_by({attempt},{b})" for b in failure.get("blockers", ()) if _NAME.match(str(b))]
+    stance = failure.get("stance")
+    if stance:
+        out.append(f"failed_stance({attempt},{round(stance[0] * 1000)},{round(stance[1] * 1000)})")
+    return out
+
+
 def done_fact(attempt: int, order: int, action: "PrimitiveAction") -> str:
     """``done(N, K, A)``: primitive ``A`` was the ``K``-th one carried out (effects checked) in plan ``N``."""
     return f"done({attempt},{order},{action.atom})"
@@ -230,6 +253,8 @@ class SystemManager:
         None: every condition the decoded actions carry is checked (the action library already
         keeps only its ``observable/1`` fluents there).
     :param max_retries: TaskRetry visits allowed before giving up.
+    :param max_revisions: re-plans for what an action revealed (a door opened on an obstacle) that do not
+        count as retries; more than these do.
     :param trace: called with each Transition as it happens (the CLI prints them).
     """
 
@@ -241,6 +266,7 @@ class SystemManager:
         *,
         observable: frozenset[str] | None = None,
         max_retries: int = 3,
+        max_revisions: int = 4,
         trace: Callable[[Transition], None] | None = None,
     ) -> None:
         self.knowledge = knowledge
@@ -248,6 +274,7 @@ class SystemManager:
         self.robot = robot
         self.observable = observable
         self.max_retries = max_retries
+        self.max_revisions = max_revisions
         self.trace = trace
         self._state = TaskState.STANDBY
 
@@ -344,12 +371,39 @@ class SystemManager:
             rec.attempts.append({"compound": list(plan.compound), "primitives": [p.atom for p in primitives]})
             if primitives or not rec.primitive_plan:  # keep the last plan that had actions to show
                 rec.primitive_plan = primitives
-            outcome = self._perform(rec, t0, primitives)
+            outcome = self._perform(rec, t0, primitives, frozenset(beliefs.states))
             if outcome is not False:  # True: succeeded; None: retries spent (both already in Standby)
                 return
 
-    def _perform(self, rec: RunRecord, t0: float, primitives: Sequence[PrimitiveAction]) -> bool | None:
-        """Run the primitive sequence. True: done (Standby reached); False: retry; None: gave up."""
+    def _revealed(self, planned: frozenset[str], now: set[str], upcoming: Sequence[PrimitiveAction]) -> list[str]:
+        """States an action just revealed that a later step of the plan must not meet: perceived now, not
+        when the plan was made, and not deleted by an earlier step (the juice in front of the milk once
+        the fridge door is open)."""
+        out: list[str] = []
+        deleted: set[str] = set()
+        for p in upcoming:
+            out += [a for a in self._observable(p.pre_not) if a in now and a not in planned and a not in deleted and a not in out]
+            deleted.update(p.delete)
+        return out
+
+    def _replan(self, rec: RunRecord, t0: float, reason: str, states: Sequence[str] = ()) -> bool:
+        """TaskRetry for new knowledge, not for a failure: the retries are not spent (a few times at most).
+
+        The plan's end is remembered like a failure's (``revised/1``, ``seen_when/2``) for the rules."""
+        n = len(rec.attempts)
+        rec.feedback.extend([f"revised({n})", *(f"seen_when({n},{a})" for a in states)])
+        rec.revisions += 1
+        if rec.revisions > self.max_revisions:
+            return self._retry(rec, t0, reason)
+        self._go(rec, TaskState.TASK_RETRY, t0, f"re-plan with what was just seen: {reason}")
+        rec.replans.append({"retry": rec.retries, "reason": reason, "revision": rec.revisions})
+        return True
+
+    def _perform(self, rec: RunRecord, t0: float, primitives: Sequence[PrimitiveAction],
+                 planned: frozenset[str] = frozenset()) -> bool | None:
+        """Run the primitive sequence. True: done (Standby reached); False: retry; None: gave up.
+
+        :param planned: the states the plan was made from (what it knew)."""
         for index, action in enumerate(primitives):
             self._go(rec, TaskState.GET_CURRENT_ACTION, t0, action.atom)
             self.robot.between_actions(index, action)
@@ -357,7 +411,7 @@ class SystemManager:
             self._go(rec, TaskState.GET_METRIC_VALUES, t0)
             percepts = self.robot.perceive()
             try:
-                values = self.robot.metric_values(action, percepts)
+                values = self.robot.metric_values(action, percepts, primitives[index + 1:])
             except StampError as exc:
                 return self._again(rec, t0, f"{action.atom}: {exc}", action, str(exc))
             changes = ", ".join(f"{k}={v}" for k, v in action.constraints)
@@ -376,6 +430,7 @@ class SystemManager:
             rec.timings["motion_planning"] += motion.seconds
             rec.calls["motion_planning"] += 1
             if not motion.ok:
+                rec.feedback.extend(motion_failure_facts(len(rec.attempts), motion.failure))
                 return self._again(rec, t0, f"no motion for {action.atom}: {motion.reason}", action, motion.reason,
                                    beliefs.states)
             self._go(rec, TaskState.EXECUTE_ACTION, t0, f"planned in {motion.seconds * 1000:.0f} ms")
@@ -390,10 +445,19 @@ class SystemManager:
             now = set(beliefs.states)
             wrong = _missing(now, self._observable(action.add)) + _present(now, self._observable(action.delete))
             if wrong:
+                told = getattr(self.robot, "effect_failed", None)
+                if told is not None:  # the motion it carried out did not do it: not that one again
+                    told(action, motion)
                 return self._again(rec, t0, f"effect of {action.atom} not observed: {', '.join(wrong)}",
                                    action, "not observed: " + " ".join(wrong), beliefs.states)
             rec.executed.append(action.atom)
             rec.feedback.append(done_fact(len(rec.attempts), index + 1, action))
+            rest = primitives[index + 1:]
+            # what the action revealed, once its planned (compound) action is done: not midway through
+            # opening a door, say, which the next plan could not take up again
+            revealed = self._revealed(planned, now, rest) if rest and rest[0].compound != action.compound else []
+            if revealed:
+                return False if self._replan(rec, t0, f"{action.atom} revealed {', '.join(revealed)}", beliefs.states) else None
         self._go(rec, TaskState.GET_CURRENT_ACTION, t0, "no actions left")
         beliefs = self._infer(rec)
         rec.final_states = beliefs.states

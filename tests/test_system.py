@@ -72,7 +72,7 @@ class FakeRobot:
     def perceive(self) -> Sequence[str]:
         return sorted(self.world.atoms)
 
-    def metric_values(self, action: PrimitiveAction, percepts: Sequence[str]) -> Mapping[str, Any]:
+    def metric_values(self, action: PrimitiveAction, percepts: Sequence[str], upcoming: Sequence[PrimitiveAction] = ()) -> Mapping[str, Any]:
         return {"target": action.args[-1]}
 
     def plan_motion(self, action: PrimitiveAction, values: Mapping[str, Any]) -> MotionOutcome:
