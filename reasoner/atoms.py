@@ -26,6 +26,9 @@ SUITABLE = "suitable"  # suitable(Drink, Cup)
 BOUND = "bound"  # bound(Step, Action, Key, Value)
 PLAN = "plan"  # plan(Step, Action, Object): input for binding constraints to a plan
 REQUEST = "request"  # request(Kind, Class)
+REQUEST_KIND = "request_kind"  # request_kind(Class, Kind): the thing asked for must also be a Kind ("a hot coffee")
+REQUEST_PLACE = "request_place"  # request_place(Class, Property, PlaceClass): ... in / on a PlaceClass ("from the fridge")
+COMMAND_FACTS = (REQUEST, REQUEST_KIND, REQUEST_PLACE)  # what a command adds to the rules' input
 
 
 @dataclass(frozen=True)

@@ -1,44 +1,62 @@
-"""Command understanding: words -> ``request(Kind, Class)`` facts, from the ontology's labels.
+"""Command understanding: words -> request facts, from the ontology's labels and a small grammar.
 
-Every word the robot understands is in the ontology: ``rdfs:label`` / ``skos:altLabel`` of the
-object and drink classes name things, those of the ``stamp:Request`` classes are verbs, and
-``stamp:FunctionWord``'s labels are words without meaning for the request ("me", "please").
-This module holds no word list; it tokenises and matches the longest phrase first.
+Every word the robot understands is in the ontology (kb/stamp.ttl):
+
+- ``rdfs:label`` / ``skos:altLabel`` of the object and drink classes are nouns (things to ask for),
+  those of other classes are known nouns that cannot be asked for (the robot, a shelf), those of
+  the ``stamp:Request`` classes are verbs;
+- ``stamp:adjective`` values narrow to their class ("hot" -> hot drinks);
+- the ``skos:altLabel`` values of object properties are prepositions ("in", "from" -> ``locatedIn``);
+- the word classes under ``stamp:Word`` hold the grammar's own words: ``stamp:FunctionWord``
+  (no meaning for the request), ``stamp:ConjunctionWord`` ("and"), ``stamp:NegationWord`` ("not").
+
+This module collects them (:class:`Lexicon`); :mod:`reasoner.grammar` reads a command with them
+and :mod:`reasoner.words` supplies English word forms and near spellings.  No word list lives in
+Python.
 """
 
 from __future__ import annotations
 
-import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import rdflib
 from rdflib.namespace import RDF, RDFS
 
-from reasoner.errors import CommandError
+from reasoner import words
 from reasoner.facts import class_constant
 from reasoner.kb import SKOS, STAMP
+from reasoner.words import Phrase, tokenize
 
-_TOKEN = re.compile(r"[a-z0-9]+(?:'[a-z]+)?")
+if TYPE_CHECKING:
+    from reasoner.grammar import Understanding
 
 
-def tokenize(text: str) -> list[str]:
-    """Lower-case words, apostrophes kept inside words ("I'd" -> "i'd"), punctuation dropped."""
-    return _TOKEN.findall(text.lower().replace("\u2019", "'"))
+def _phrase(text: str) -> Phrase:
+    return tuple(tokenize(text))
 
 
 @dataclass(frozen=True)
 class Lexicon:
-    """The words of the ontology, by what they mean."""
+    """The words of the ontology, by what they mean in a command."""
 
-    things: dict[tuple[str, ...], str]  # phrase -> class constant (objects and drinks)
-    verbs: dict[tuple[str, ...], str]  # phrase -> request class constant
-    function: frozenset[tuple[str, ...]]  # phrases that carry no meaning
-    other: dict[tuple[str, ...], str]  # labels of other classes (robot, hand ...): known, not requestable
+    things: dict[Phrase, str]  # noun phrase -> class constant (objects and drinks: can be asked for)
+    verbs: dict[Phrase, str]  # verb phrase -> request class constant
+    function: frozenset[Phrase]  # phrases that carry no meaning for the request
+    other: dict[Phrase, str]  # nouns of other classes (robot, shelf ...): known, not requestable
     default_request: str | None
+    adjectives: dict[Phrase, str] = field(default_factory=dict)  # adjective -> class constant
+    places: dict[Phrase, tuple[str, ...]] = field(default_factory=dict)  # preposition -> property names
+    conjunctions: frozenset[Phrase] = frozenset()
+    negations: frozenset[Phrase] = frozenset()
+    class_labels: dict[str, str] = field(default_factory=dict)  # class constant -> its rdfs:label
+    property_labels: dict[str, str] = field(default_factory=dict)  # property name -> its rdfs:label
+    _index: dict[str, list[tuple[Phrase, str, str | tuple[str, ...]]]] = field(
+        default_factory=dict, compare=False, repr=False)  # filled once by entries()
 
     @staticmethod
     def from_graph(g: rdflib.Graph) -> "Lexicon":
-        """Collect the words of every stamp class of ``g`` (core ontology suffices)."""
+        """Collect the words of every stamp class and object property of ``g`` (the core suffices)."""
         classes = {c for c in g.subjects(RDF.type, rdflib.OWL.Class) if isinstance(c, rdflib.URIRef) and c.startswith(STAMP)}
 
         def ancestors(c: rdflib.URIRef) -> set[rdflib.term.Node]:
@@ -51,17 +69,25 @@ class Lexicon:
                         todo.append(p)
             return seen
 
-        things: dict[tuple[str, ...], str] = {}
-        verbs: dict[tuple[str, ...], str] = {}
-        other: dict[tuple[str, ...], str] = {}
-        function: set[tuple[str, ...]] = set()
+        def literals(s: rdflib.term.Node, *props: rdflib.URIRef) -> list[str]:
+            return [str(w) for p in props for w in g.objects(s, p) if isinstance(w, rdflib.Literal)]
+
+        things: dict[Phrase, str] = {}
+        verbs: dict[Phrase, str] = {}
+        other: dict[Phrase, str] = {}
+        adjectives: dict[Phrase, str] = {}
+        grammar: dict[rdflib.URIRef, set[Phrase]] = {STAMP.FunctionWord: set(), STAMP.ConjunctionWord: set(),
+                                                    STAMP.NegationWord: set()}
+        labels: dict[str, str] = {}
         default = None
         for c in sorted(classes):
             anc = ancestors(c)
             const = class_constant(str(c)[len(STAMP) :])
-            words = [str(w) for p in (RDFS.label, SKOS.altLabel) for w in g.objects(c, p) if isinstance(w, rdflib.Literal)]
-            if c == STAMP.FunctionWord:
-                function.update(tuple(tokenize(w)) for w in g.objects(c, SKOS.altLabel))
+            first = sorted(literals(c, RDFS.label))
+            labels[const] = first[0] if first else const
+            if STAMP.Word in anc:  # a word class of the grammar: its altLabels are its words
+                if c in grammar:
+                    grammar[c].update(_phrase(w) for w in literals(c, SKOS.altLabel))
                 continue
             if STAMP.Request in anc and c != STAMP.Request:
                 target = verbs
@@ -71,54 +97,90 @@ class Lexicon:
                 target = things
             else:
                 target = other
-            for w in words:
-                phrase = tuple(tokenize(w))
+            for w in literals(c, RDFS.label, SKOS.altLabel):
+                phrase = _phrase(w)
                 if phrase and phrase not in target:
                     target[phrase] = const
-        return Lexicon(things, verbs, frozenset(function - {()}), other, default)
+            for w in literals(c, STAMP.adjective):
+                phrase = _phrase(w)
+                if phrase and phrase not in adjectives:
+                    adjectives[phrase] = const
+        places: dict[Phrase, set[str]] = {}
+        prop_labels: dict[str, str] = {}
+        for p in sorted(g.subjects(RDF.type, rdflib.OWL.ObjectProperty)):
+            if not (isinstance(p, rdflib.URIRef) and p.startswith(STAMP)):
+                continue
+            name = str(p)[len(STAMP) :]
+            first = sorted(literals(p, RDFS.label))
+            prop_labels[name] = first[0] if first else name
+            for w in literals(p, SKOS.altLabel):
+                if _phrase(w):
+                    places.setdefault(_phrase(w), set()).add(name)
+        return Lexicon(
+            things, verbs, frozenset(grammar[STAMP.FunctionWord] - {()}), other, default,
+            adjectives=adjectives, places={k: tuple(sorted(v)) for k, v in places.items()},
+            conjunctions=frozenset(grammar[STAMP.ConjunctionWord] - {()}),
+            negations=frozenset(grammar[STAMP.NegationWord] - {()}),
+            class_labels=labels, property_labels=prop_labels,
+        )
 
     def known_words(self) -> list[str]:
         """What the robot understands, as a sorted list of phrases (things and verbs)."""
         return sorted(" ".join(p) for p in list(self.things) + list(self.verbs))
 
-    def parse(self, text: str) -> list[str]:
-        """Turn a command into request facts (clingo text form), one per thing it names.
+    def vocabulary(self) -> list[str]:
+        """Every phrase with a meaning (things, verbs, adjectives, prepositions, other nouns): the
+        choices of a "did you mean"."""
+        return sorted({" ".join(p) for p in [*self.things, *self.verbs, *self.adjectives, *self.places, *self.other]})
 
-        :raises CommandError: for an empty command, unknown words (the message names the known
-            ones), or a command that names nothing to bring
+    def entries(self) -> dict[str, list[tuple[Phrase, str, str | tuple[str, ...]]]]:
+        """Every phrase as (phrase, kind, value), indexed by its first word (built once).
+
+        Kinds: negation, thing, adjective, place, verb, conjunction, function, other; the value is
+        the class constant, the property names of a preposition, or "" for the grammar's words.
         """
-        tokens = tokenize(text)
-        if not tokens:
-            raise CommandError("empty command: say what you would like, e.g. \"Give me a cup\"")
-        longest = max(len(p) for p in [*self.things, *self.verbs, *self.function, *self.other])
-        verb: str | None = None
-        wanted: list[str] = []
-        unknown: list[str] = []
-        i = 0
-        while i < len(tokens):
-            for n in range(min(longest, len(tokens) - i), 0, -1):
-                phrase = tuple(tokens[i : i + n])
-                if phrase in self.things:
-                    if self.things[phrase] not in wanted:
-                        wanted.append(self.things[phrase])
-                elif phrase in self.verbs:
-                    verb = verb or self.verbs[phrase]
-                elif phrase not in self.function and phrase not in self.other:
-                    continue
-                i += n
-                break
-            else:
-                unknown.append(tokens[i])
-                i += 1
-        if unknown:
-            raise CommandError(
-                f"unknown word{'s' if len(unknown) > 1 else ''} {', '.join(repr(u) for u in unknown)} in {text!r}; "
-                f"the robot knows: {', '.join(self.known_words())}"
-            )
-        if not wanted:
-            things = sorted(" ".join(p) for p in self.things)
-            raise CommandError(f"{text!r} names nothing the robot can bring; things it knows: {', '.join(things)}")
-        kind = verb or self.default_request
-        if kind is None:
-            raise CommandError(f"{text!r} says no request; verbs the robot knows: {', '.join(sorted(' '.join(p) for p in self.verbs))}")
-        return [f"request({kind},{w})" for w in wanted]
+        if not self._index:
+            table: list[tuple[str, dict[Phrase, str | tuple[str, ...]]]] = [
+                ("negation", dict.fromkeys(self.negations, "")), ("thing", dict(self.things)),
+                ("adjective", dict(self.adjectives)), ("place", dict(self.places)), ("verb", dict(self.verbs)),
+                ("conjunction", dict.fromkeys(self.conjunctions, "")), ("function", dict.fromkeys(self.function, "")),
+                ("other", dict(self.other)),
+            ]
+            for kind, phrases in table:
+                for phrase, value in phrases.items():
+                    self._index.setdefault(phrase[0], []).append((phrase, kind, value))
+        return self._index
+
+    def label(self, const: str) -> str:
+        """The word for a class constant (its rdfs:label), for messages."""
+        return self.class_labels.get(const, const)
+
+    def relation(self, prop: str) -> str:
+        """The words for a property (its rdfs:label, "located in"), for messages."""
+        return self.property_labels.get(prop, prop)
+
+    def prepare(self) -> None:
+        """Load the word-form dictionary now, so that the first command does not pay for it."""
+        words.prepare()
+
+    def understand(self, text: str) -> "Understanding":
+        """Read a command: what is asked for, narrowed by adjectives and places, and the words left out.
+
+        :raises CommandError: see :meth:`parse`
+        """
+        from reasoner.grammar import understand
+
+        return understand(self, text)
+
+    def parse(self, text: str) -> list[str]:
+        """Turn a command into request facts (clingo text form): ``request/2`` per thing it names,
+        ``request_kind/2`` and ``request_place/3`` where an adjective or a place narrows it.
+
+        :raises CommandError: for an empty command, unknown words (with a "did you mean" and the
+            known words), a negated command, a place phrase without a known place, or a command
+            that names nothing to bring
+        """
+        return self.understand(text).facts()
+
+
+__all__ = ["Lexicon", "tokenize"]

@@ -49,6 +49,7 @@ class Inference:
     facts: tuple[str, ...]  # the ontology facts the rules read
     timings: dict[str, float] = field(default_factory=dict)
     warnings: tuple[str, ...] = ()  # e.g. a context fact no rule reads (a typo?)
+    ignored: tuple[str, ...] = ()  # words of the command left out as fillers ("quickly")
 
     def to_dict(self) -> dict[str, object]:
         """The keys DESIGN.md gives for ``--json`` (reasoning part)."""
@@ -64,6 +65,7 @@ class Inference:
             "targets": list(self.targets),
             "timings": dict(self.timings),
             "warnings": list(self.warnings),
+            "ignored": list(self.ignored),
         }
 
 
@@ -166,7 +168,11 @@ class KnowledgeManager:
 
     # -- commands ---------------------------------------------------------------------------
     def parse_command(self, text: str) -> list[str]:
-        """``"Give me a coffee"`` -> ``["request(give,coffee)"]`` (CommandError if not understood)."""
+        """``"Give me a coffee"`` -> ``["request(give,coffee)"]`` (CommandError if not understood).
+
+        Adjectives and place phrases add ``request_kind/2`` and ``request_place/3`` facts
+        (reasoner.grammar); every fact is input of the inference rules.
+        """
         return self.lexicon.parse(text)
 
     # -- inference --------------------------------------------------------------------------
@@ -224,10 +230,10 @@ class KnowledgeManager:
         :raises CommandError: the words are not understood
         :raises GoalError: nothing in the scene matches the request (the robot goes to Standby)
         """
-        load = self._ensure_loaded(scene)
+        load = self._ensure_loaded(scene, words=True)
         t0 = time.perf_counter()
-        requests = self.parse_command(command)
-        inf, unmet = self._infer(command, requests, scene, percepts, context, t0, load)
+        understood = self.lexicon.understand(command)
+        inf, unmet = self._infer(command, understood.facts(), scene, percepts, context, t0, load, understood.ignored)
         if not inf.goal:
             raise GoalError(self._why_no_goal(inf, unmet))
         return inf
@@ -237,18 +243,22 @@ class KnowledgeManager:
         load = self._ensure_loaded(scene)
         return self._infer("", [], scene, percepts, context, time.perf_counter(), load)[0]
 
-    def _ensure_loaded(self, scene: str) -> float:
+    def _ensure_loaded(self, scene: str, words: bool = False) -> float:
         """Load the scene and the words if not yet done; the seconds it took (0 when cached).
 
-        Kept out of ``knowledge_reasoning``: the ontology is loaded once, reasoning happens per request.
+        Kept out of ``knowledge_reasoning``: the ontology (and, for a command, the dictionary of
+        word forms) is loaded once, reasoning happens per request.
         """
         t = time.perf_counter()
         self.scene(scene)
-        _ = self.lexicon
+        if words:
+            self.lexicon.prepare()
+        else:
+            _ = self.lexicon
         return time.perf_counter() - t
 
     def _infer(self, command: str, requests: list[str], scene: str, percepts: Iterable[str], context: Sequence[str],
-               t0: float, load: float) -> tuple[Inference, list[str]]:
+               t0: float, load: float, ignored: tuple[str, ...] = ()) -> tuple[Inference, list[str]]:
         ctx = self.check_context(context)
         t1 = time.perf_counter()
         sk = self.scene(scene)
@@ -270,7 +280,7 @@ class KnowledgeManager:
         inf = Inference(
             command, scene, tuple(ctx), tuple(requests), tuple(parts["states"]), tuple(parts["goal"]),
             tuple(parts["constraints"]), tuple(parts["suitable"]), tuple(parts["targets"]), plist,
-            sk.solver_facts, timings, tuple(self._unread(ctx)),
+            sk.solver_facts, timings, tuple(self._unread(ctx)), ignored,
         )
         self.last = inf
         return inf, parts["unmet"]
@@ -281,10 +291,19 @@ class KnowledgeManager:
             i for i in tr.individuals if f"isa({i},object)" in tr.by_subject.get(i, ()) or f"isa({i},drink)" in tr.by_subject.get(i, ())
         )
         reasons = []
+        lx = self.lexicon
         for u in unmet:
             _, (cls, why) = atoms.split_atom(u)
-            word = " ".join(tr.labels.get(tr.classes.get(cls, ""), ())[:1]) or cls
-            if why == "nothing_in_scene":
+            word = lx.label(cls) if cls in lx.class_labels else (" ".join(tr.labels.get(tr.classes.get(cls, ""), ())[:1]) or cls)
+            asked = [atoms.split_atom(r) for r in inf.requests]
+            if why == "not_of_kind":
+                kinds = " and ".join(f"a {lx.label(a[1])}" for n, a in asked if n == atoms.REQUEST_KIND and a[0] == cls)
+                reasons.append(f"no {word} in scene {inf.scene!r} is {kinds}")
+            elif why == "not_there":
+                places = " or ".join(dict.fromkeys(f"{lx.relation(a[1])} a {lx.label(a[2])}" for n, a in asked
+                                                   if n == atoms.REQUEST_PLACE and a[0] == cls))
+                reasons.append(f"no {word} in scene {inf.scene!r} is {places}")
+            elif why == "nothing_in_scene":
                 reasons.append(f"nothing in scene {inf.scene!r} is a {word}")
             elif why == "cannot_be_carried":
                 reasons.append(f"the {word} in scene {inf.scene!r} cannot be carried")

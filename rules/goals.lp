@@ -1,19 +1,23 @@
 % goals.lp -- the goal of a request (DESIGN.md Table 1).
 %
-% Inputs : request/2 (reasoner.command: request(give, Class)), states (states.lp: person/1,
-%          inCont/2, graspedBy/2), ontology facts (isa/2, subclass/2, suits/2, posX/2, posY/2),
-%          percepts (rpose/5, pose/7, base/3), context facts (requester/1: who asked).
+% Inputs : request/2, request_kind/2, request_place/3 (reasoner.grammar: request(give, Class),
+%          request_kind(Class, Kind) from an adjective, request_place(Class, Property, PlaceClass)
+%          from a place phrase), states (states.lp: person/1, inCont/2, graspedBy/2, in/2, on/2),
+%          ontology facts (isa/2, subclass/2, suits/2, posX/2, posY/2), percepts (rpose/5, pose/7,
+%          base/3), context facts (requester/1: who asked).
 % Outputs: goal/1 (a state atom), target/2 (requested class -> the individual chosen),
 %          unmet/2 (requested class -> why nothing was chosen: not_a_thing, nothing_in_scene,
-%          cannot_be_carried, no_person).
+%          cannot_be_carried, not_of_kind, not_there, no_person).
 %
-% A request names a class.  Its candidates are the scene's individuals of that class; the
-% suitable ones come first, then the nearest to the robot (then the first by name, so the
-% answer is unique).  A drink goes into "some cup" (inContGeneric(obj_cup, D)) when the scene
-% has cups; otherwise the thing itself is handed to the person.
+% A request names a class.  Its candidates are the scene's individuals of that class that have
+% every kind the command adds ("a hot coffee") and stand at one of the places it names ("the
+% juice from the fridge"); the suitable ones come first, then the nearest to the robot (then the
+% first by name, so the answer is unique).  A drink goes into "some cup" (inContGeneric(obj_cup,
+% D)) when the scene has cups; otherwise the thing itself is handed to the person.
 
 #defined isa/2. #defined request/2. #defined requester/1. #defined posX/2. #defined posY/2. #defined subclass/2.
 #defined rpose/5. #defined pose/7. #defined base/3. #defined suits/2.
+#defined request_kind/2. #defined request_place/3. #defined in/2. #defined on/2.
 
 % Things one can ask for: physical objects and drinks.
 requestable(C) :- request(_, C), subclass(C, object).
@@ -21,13 +25,27 @@ requestable(C) :- request(_, C), subclass(C, drink).
 requestable(C) :- request(_, C), C = (object; drink).
 drink_class(C) :- requestable(C), subclass(C, drink).
 drink_class(drink) :- requestable(drink).
+% "something hot": a thing asked for as a kind of drink is a drink too.
+drink_class(C) :- requestable(C), request_kind(C, K), subclass(K, drink).
 
 scene_thing(I) :- isa(I, object).
 scene_thing(I) :- isa(I, drink).
 % Furniture stays where it is: it is no candidate for bringing.
 portable(I) :- scene_thing(I), not isa(I, furniture).
-candidate(C, I) :- request(give, C), requestable(C), isa(I, C), portable(I).
+of_class(C, I) :- request(give, C), requestable(C), isa(I, C), portable(I).
+% An adjective narrows the class: the thing must be of every kind the command adds.
+fits(C, I) :- of_class(C, I), isa(I, K) : request_kind(C, K).
+% A place phrase narrows further: the thing must be in / on an individual of the place's class
+% (the properties stand for the states states.lp infers: locatedIn -> in/2, locatedOn -> on/2).
+% Several request_place facts of one class are alternatives ("from the fridge": in or on it).
+at_place(C, I) :- fits(C, I), request_place(C, locatedIn, P), in(I, J), isa(J, P).
+at_place(C, I) :- fits(C, I), request_place(C, locatedOn, P), on(I, J), isa(J, P).
+placed(C) :- request_place(C, _, _).
+candidate(C, I) :- fits(C, I), not placed(C).
+candidate(C, I) :- at_place(C, I).
 some_candidate(C) :- candidate(C, _).
+some_of_class(C) :- of_class(C, _).
+some_fit(C) :- fits(C, _).
 
 % Who receives: the one the context names, else the first person of the scene.
 recipient(P) :- requester(P).
@@ -68,9 +86,11 @@ goal(graspedBy(P, I)) :- target(C, I), request(give, C), not pour_request(C), re
 
 % Why no goal (reasoner.knowledge turns these into a GoalError).
 unmet(C, not_a_thing) :- request(_, C), not requestable(C).
-unmet(C, nothing_in_scene) :- requestable(C), not some_candidate(C), not fixed_only(C).
+unmet(C, nothing_in_scene) :- requestable(C), not some_of_class(C), not fixed_only(C).
 unmet(C, cannot_be_carried) :- fixed_only(C).
-fixed_only(C) :- requestable(C), not some_candidate(C), isa(I, C), scene_thing(I).
+fixed_only(C) :- requestable(C), not some_of_class(C), isa(I, C), scene_thing(I).
+unmet(C, not_of_kind) :- some_of_class(C), not some_fit(C).
+unmet(C, not_there) :- some_fit(C), not some_candidate(C).
 unmet(C, no_person) :- request(give, C), some_candidate(C), not pour_request(C), not recipient(_).
 
 #show goal/1. #show target/2. #show unmet/2.
