@@ -6,7 +6,7 @@ from well-kept libraries rather than word lists of ours:
 
 - the base forms of a word ("cups" -> "cup", "brought" -> "bring") and the word classes English
   gives it (lemminflect's dictionary, by universal POS tag: NOUN, VERB, ADJ, ADV, AUX, PROPN);
-- the label nearest to a misspelt word, for a "did you mean" (rapidfuzz).
+- the label nearest to a misspelt word, for a "did you mean" (rapidfuzz's Damerau-Levenshtein).
 
 lemminflect reads its dictionary on first use (about half a second): :func:`prepare` does that
 up front, so the first request of a process is not the one that pays.
@@ -24,8 +24,10 @@ _TOKEN = re.compile(r"[a-z0-9]+(?:'[a-z]+)?")
 # A word lemminflect knows only in these classes cannot name a thing, an action or a kind:
 # it is an adverb of manner, time or degree ("quickly", "possibly", "really").
 HARMLESS_CLASSES = frozenset({"ADV"})
-# How close (rapidfuzz ratio, 0-100) a label must be to a misspelt word to be suggested.
-SUGGEST_CUTOFF = 75.0
+# How close a label must be to a misspelt word to be suggested: rapidfuzz's normalised
+# Damerau-Levenshtein similarity (1 - edits / longer length; a swap of two letters is one edit,
+# so "mlik" is nearer "milk" than "like"): one edit in four letters, two in seven.
+SUGGEST_CUTOFF = 0.7
 
 
 def tokenize(text: str) -> list[str]:
@@ -72,12 +74,14 @@ def harmless(word: str) -> bool:
 
 
 def suggest(word: str, choices: Iterable[str], cutoff: float = SUGGEST_CUTOFF) -> str | None:
-    """The choice nearest to ``word`` (rapidfuzz's normalised Indel ratio), if one is near enough.
+    """The choice nearest to ``word`` (normalised Damerau-Levenshtein similarity), if one is near enough.
 
     :param choices: the candidate words or phrases (ties go to the first in sorted order)
-    :param cutoff: the least ratio (0-100) a suggestion needs
+    :param cutoff: the least similarity (0-1) a suggestion needs
     """
-    from rapidfuzz import fuzz, process
+    from rapidfuzz import process
+    from rapidfuzz.distance import DamerauLevenshtein
 
-    best = process.extractOne(word, sorted(set(choices)), scorer=fuzz.ratio, score_cutoff=cutoff)
+    best = process.extractOne(word, sorted(set(choices)), scorer=DamerauLevenshtein.normalized_similarity,
+                              score_cutoff=cutoff)
     return None if best is None else str(best[0])
