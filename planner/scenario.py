@@ -63,6 +63,33 @@ def _norm_atom(text: str) -> str:
     return re.sub(r"\s+", "", str(text))
 
 
+_TOML_AT = re.compile(r"\s*\(at (?:line (\d+), column (\d+)|end of document)\)\s*$")
+
+
+def toml_error(path: Path, exc: tomllib.TOMLDecodeError) -> str:
+    """``file:line:col: not valid TOML: <reason>: found '...' in line N: <the line>``.
+
+    tomllib says "Invalid value (at line 3, column 9)" and no more; the message quotes the file's
+    line and what stands at the column (at the end of the document: the last line with text).
+    """
+    text = str(exc)
+    m = _TOML_AT.search(text)
+    reason = text[: m.start()] if m else text
+    try:
+        source = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError):
+        source = []
+    if m and m.group(1):
+        line, col = int(m.group(1)), int(m.group(2))
+        quoted = source[line - 1] if 0 < line <= len(source) else ""
+        found = quoted[col - 1 :].strip()
+        what = f"found {found[:40]!r}" if found else "found the end of the line"
+        return f"{path}:{line}:{col}: not valid TOML: {reason}: {what} in line {line}: {quoted.strip()}"
+    last = max((n for n in range(len(source), 0, -1) if source[n - 1].strip()), default=0)
+    where = f"found the end of the file after line {last}: {source[last - 1].strip()}" if last else "the file is empty"
+    return f"{path}:{last or 1}: not valid TOML: {reason}: {where}"
+
+
 def _need(data: Mapping[str, Any], key: str, kind: type, path: Path) -> Any:
     if key not in data:
         raise ScenarioError(f"{path}: missing key '{key}'")
@@ -79,7 +106,9 @@ def load_scenario(path: str | Path) -> Scenario:
         data = tomllib.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ScenarioError(f"{p}: no such scenario file") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(toml_error(p, exc)) from None
+    except UnicodeDecodeError as exc:
         raise ScenarioError(f"{p}: not valid TOML: {exc}") from None
     unknown = set(data) - _KNOWN_KEYS
     if unknown:

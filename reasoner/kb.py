@@ -68,11 +68,42 @@ def parse_files(files: list[Path]) -> rdflib.Graph:
         try:
             part.parse(str(path), format="turtle")
         except Exception as exc:  # rdflib raises BadSyntax, ParserError or ValueError
-            raise KBError(f"{path}: {str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__}") from exc
+            raise KBError(turtle_error(path, exc)) from exc
         for triple in part:
             if triple[1] != OWL.imports:
                 g.add(triple)
     return g
+
+
+def turtle_error(path: Path, exc: Exception) -> str:
+    """``file:line: what rdflib expected: found '...' in line N: <the line>`` for a Turtle syntax error.
+
+    rdflib's ``BadSyntax`` says "at line 30 of <>:" and puts the text around the error on the lines
+    after; its ``lines`` (lines before the error), ``_why`` and ``_i`` (offset of the error in the
+    document) say it precisely, so the message quotes the file's own line and what stood there.
+    """
+    lines_before = getattr(exc, "lines", None)
+    why = str(getattr(exc, "_why", "") or "").strip()
+    if not isinstance(lines_before, int) or not why:
+        text = " ".join(s.strip() for s in str(exc).strip().splitlines() if s.strip())
+        return f"{path}: {text or type(exc).__name__}"
+    line = lines_before + 1
+    try:
+        source = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError):
+        source = []
+    quoted = source[line - 1].strip() if 0 < line <= len(source) else ""
+    doc, offset = getattr(exc, "_str", b""), getattr(exc, "_i", None)
+    found = ""
+    if isinstance(doc, (bytes, str)) and isinstance(offset, int):
+        rest = doc[offset:].decode("utf-8", "replace") if isinstance(doc, bytes) else doc[offset:]
+        found = rest.splitlines()[0].strip() if rest.strip() else ""
+    if not quoted:  # the error is at the end of the file: quote the last line that has text
+        last = max((n for n in range(min(line, len(source)), 0, -1) if source[n - 1].strip()), default=0)
+        where = f"the end of the file after line {last}: {source[last - 1].strip()}" if last else "an empty file"
+        return f"{path}:{line}: bad Turtle syntax ({why}): found {where}"
+    what = f"found {found[:40]!r}" if found else "found the end of the line"
+    return f"{path}:{line}: bad Turtle syntax ({why}): {what} in line {line}: {quoted}"
 
 
 @dataclass
