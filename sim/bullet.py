@@ -9,10 +9,8 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+from types import ModuleType
 from typing import Any, Iterator
-
-import pybullet as pb
-from pybullet_utils import bullet_client
 
 
 def _flush_c_stdio() -> None:
@@ -23,6 +21,45 @@ def _flush_c_stdio() -> None:
         ctypes.CDLL(None).fflush(None)
     except (OSError, AttributeError):
         pass
+
+
+def _import_pybullet() -> tuple[ModuleType, ModuleType]:
+    """Import pybullet with the process's file descriptors 1 and 2 on /dev/null.
+
+    The C extension prints "pybullet build time: ..." when it is imported (pybullet 3.2.7: to
+    C's stderr; into a pipe a C stream may also sit in its buffer until exit and come out glued
+    to whatever the command printed last).  The descriptors themselves are redirected (not
+    ``sys.stdout``/``sys.stderr``, which tests replace), C's buffers are flushed while they point
+    at /dev/null, and they are put back.  A failing import still raises its Python exception.
+    """
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (AttributeError, ValueError, OSError):
+            pass
+    _flush_c_stdio()
+    saved: dict[int, int] = {}
+    try:
+        for fd in (1, 2):
+            try:
+                saved[fd] = os.dup(fd)
+            except OSError:  # no such descriptor: nothing to keep clean
+                continue
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, fd)
+            os.close(null)
+        import pybullet
+        from pybullet_utils import bullet_client as client_module
+
+        _flush_c_stdio()
+    finally:
+        for fd, copy in saved.items():
+            os.dup2(copy, fd)
+            os.close(copy)
+    return pybullet, client_module
+
+
+pb, bullet_client = _import_pybullet()
 
 
 Client = bullet_client.BulletClient
