@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import rdflib
+import rdflib.collection
 from rdflib.namespace import OWL, RDF
 
 from reasoner.errors import KBError
@@ -170,10 +171,83 @@ def check_consistency(kb: KB) -> tuple[bool, str]:
         with kb.ontology:
             owlready2.sync_reasoner(kb.world, infer_property_values=False, debug=0)
     except owlready2.OwlReadyInconsistentOntologyError as exc:
-        return False, f"inconsistent ontology ({', '.join(f.name for f in kb.files)}): {exc}"
+        files = ", ".join(f.name for f in kb.files)
+        clashes = disjoint_clashes(kb.graph)
+        if clashes:
+            return False, f"inconsistent ontology ({files}): " + "; ".join(clashes)
+        said = str(exc).strip()
+        return False, (f"inconsistent ontology ({files}): {said + '; ' if said else ''}no individual is in two disjoint"
+                       " classes by its asserted types or its properties' domains and ranges; look at the"
+                       " class-level restrictions (owl:hasValue) of the scene's classes")
     except Exception as exc:  # a Java failure is reported, not a crash
         return False, f"HermiT failed: {str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__}"
     bad = list(kb.world.inconsistent_classes())
     if bad:
         return False, "unsatisfiable classes: " + ", ".join(sorted(c.name for c in bad))
     return True, "HermiT: consistent"
+
+
+def _local(term: rdflib.term.Node) -> str:
+    s = str(term)
+    return s[len(str(STAMP)) :] if s.startswith(str(STAMP)) else s.rsplit("#", 1)[-1].rsplit("/", 1)[-1]
+
+
+def _disjoint_pairs(g: rdflib.Graph) -> set[frozenset[rdflib.term.Node]]:
+    """Pairs of classes declared disjoint (owl:disjointWith, owl:AllDisjointClasses)."""
+    pairs = {frozenset((a, b)) for a, b in g.subject_objects(OWL.disjointWith) if a != b}
+    for node in g.subjects(RDF.type, OWL.AllDisjointClasses):
+        members = list(rdflib.collection.Collection(g, g.value(node, OWL.members)))
+        pairs.update(frozenset((a, b)) for i, a in enumerate(members) for b in members[i + 1 :] if a != b)
+    return pairs
+
+
+def disjoint_clashes(g: rdflib.Graph) -> list[str]:
+    """The individuals that fall into two disjoint classes, each said with how it got there.
+
+    An individual's classes are its asserted ``rdf:type``s, the ``rdfs:domain`` of each property
+    it has and the ``rdfs:range`` of each object property it is the value of, closed under
+    ``rdfs:subClassOf``.  This names the usual cause of an inconsistency HermiT reports without
+    an explanation: "obj_cup has class Person (asserted, Person < Agent) and class Mug (asserted,
+    Mug < Cup < Container < Object), but Agent and Object are disjoint".
+    """
+    pairs = _disjoint_pairs(g)
+    if not pairs:
+        return []
+    from rdflib.namespace import RDFS
+
+    why: dict[rdflib.term.Node, dict[rdflib.term.Node, str]] = {}  # individual -> class -> reason
+    for s, c in g.subject_objects(RDF.type):
+        if isinstance(c, rdflib.URIRef) and c.startswith(str(STAMP)) and (c, RDF.type, OWL.Class) in g:
+            why.setdefault(s, {}).setdefault(c, "asserted")
+    for s, p, o in g:
+        for d in g.objects(p, RDFS.domain):
+            if s in why or (s, RDF.type, OWL.NamedIndividual) in g:
+                why.setdefault(s, {}).setdefault(d, f"has stamp:{_local(p)}, whose domain is {_local(d)}")
+        if isinstance(o, rdflib.URIRef):
+            for r in g.objects(p, RDFS.range):
+                if o in why or (o, RDF.type, OWL.NamedIndividual) in g:
+                    why.setdefault(o, {}).setdefault(r, f"is the stamp:{_local(p)} of {_local(s)}, whose range is {_local(r)}")
+    out = []
+    for ind in sorted(why, key=str):
+        # close the classes under subClassOf, keeping the chain each came by
+        chain: dict[rdflib.term.Node, tuple[rdflib.term.Node, ...]] = {}
+        todo = [(c, (c,)) for c in sorted(why[ind], key=str)]
+        while todo:
+            c, path = todo.pop(0)
+            if c in chain:
+                continue
+            chain[c] = path
+            todo.extend((sup, path + (sup,)) for sup in sorted(g.objects(c, RDFS.subClassOf), key=str)
+                        if isinstance(sup, rdflib.URIRef))
+        for pair in sorted(pairs, key=lambda x: sorted(map(str, x))):
+            a, b = sorted(pair, key=str)
+            if a in chain and b in chain:
+                out.append(f"{_local(ind)} has {_by(chain[a], why[ind])} and {_by(chain[b], why[ind])},"
+                           f" but {_local(a)} and {_local(b)} are disjoint")
+    return out
+
+
+def _by(path: tuple[rdflib.term.Node, ...], reasons: dict[rdflib.term.Node, str]) -> str:
+    """``class Mug (asserted, Mug < Cup < Object)``: a class of an individual and how it got it."""
+    steps = ", " + " < ".join(_local(x) for x in path) if len(path) > 1 else ""
+    return f"class {_local(path[0])} ({reasons[path[0]]}{steps})"
