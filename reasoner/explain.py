@@ -34,6 +34,7 @@ class RuleInfo:
     probe_head: str
     positives: tuple[str, ...]
     body: str
+    uses: tuple[str, ...] = ()  # names of every predicate the body reads (positive, negated, conditions)
 
 
 @dataclass(frozen=True)
@@ -81,6 +82,18 @@ class _NameAnonymous(ast.Transformer):
         if node.name == "_":
             self.n += 1
             return node.update(name=f"Anon__{self.n}")
+        return node
+
+
+class _Uses(ast.Transformer):
+    """Collect the predicate names of the atoms a rule body reads."""
+
+    def __init__(self) -> None:
+        self.names: set[str] = set()
+
+    def visit_SymbolicAtom(self, node: ast.AST) -> ast.AST:  # noqa: N802 (clingo's visitor name)
+        if node.symbol.ast_type == ast.ASTType.Function:
+            self.names.add(node.symbol.name)
         return node
 
 
@@ -135,13 +148,35 @@ def rules_of(files: Sequence[Path]) -> list[RuleInfo]:
                 and lit.atom.ast_type == ast.ASTType.SymbolicAtom
             )
             begin, end = st.location.begin.line, st.location.end.line
+            uses = _Uses()
+            for lit in st.body:
+                uses(lit)
             infos.append(
                 RuleInfo(
                     _shown_path(path), begin, term.name, len(term.arguments), "\n".join(lines[begin - 1 : end]),
                     _comment_above(lines, begin), str(term), positives, ", ".join(str(b) for b in st.body),
+                    tuple(sorted(uses.names)),
                 )
             )
     return infos
+
+
+def inputs_reached(rules: Sequence[RuleInfo], name: str, inputs: Sequence[str]) -> list[str]:
+    """Which of ``inputs`` (predicate names) the predicate ``name`` depends on through the rules.
+
+    Follows every body atom, negated ones too: ``goal/1`` depends on ``request/2`` through
+    ``target/2`` and ``candidate/2``.  Used to say that an atom needs a command to hold.
+    """
+    heads: dict[str, set[str]] = {}
+    for r in rules:
+        heads.setdefault(r.name, set()).update(r.uses)
+    seen, todo = {name}, [name]
+    while todo:
+        for used in heads.get(todo.pop(), ()):
+            if used not in seen:
+                seen.add(used)
+                todo.append(used)
+    return [i for i in inputs if i in seen]
 
 
 def probe_program(rules: Sequence[RuleInfo]) -> str:

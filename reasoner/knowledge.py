@@ -17,7 +17,7 @@ import rdflib
 
 from reasoner import atoms
 from reasoner.command import Lexicon
-from reasoner.errors import FactError, GoalError, KBError, RuleError
+from reasoner.errors import FactError, GoalError, KBError, QueryError, RuleError
 from reasoner.facts import Translation, translate
 from reasoner.kb import KB, kb_files, load_kb, parse_files, scene_names
 from reasoner.paths import kb_dir as default_kb_dir
@@ -357,7 +357,7 @@ def explain(km: KnowledgeManager, atom: str, inference: Inference | None = None,
     :param inference: the inference to explain (default: the manager's last one)
     :param depth: how many levels of derived atoms to explain in turn
     """
-    from reasoner.explain import check_ground, explain_from_model, probe_program, rules_of
+    from reasoner.explain import check_ground, explain_from_model, inputs_reached, probe_program, rules_of
 
     target = check_ground(atom)
     inf = inference or km.last
@@ -374,4 +374,12 @@ def explain(km: KnowledgeManager, atom: str, inference: Inference | None = None,
     sources.update({c: "context" for c in inf.context})
     sources.update({r: "command" for r in inf.requests})
     model_atoms = {str(x) for x in res.symbols}
+    if target not in model_atoms and not inf.requests:
+        needs = inputs_reached(rules, atoms.split_atom(target)[0], atoms.COMMAND_FACTS)
+        if needs:
+            raise QueryError(
+                f"{target} depends on what a command asks for (the rules reach it from the command's"
+                f" {', '.join(needs)} facts) and no command was given: add --command \"CMD\" to `stamp why`"
+                " (e.g. --command \"Give me a cup\"), or run `infer CMD` first in the shell"
+            )
     return explain_from_model(target, model_atoms, rules, res.symbols, sources, depth)
