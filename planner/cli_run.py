@@ -76,8 +76,15 @@ def run_scenario_file(path: str, seed: int | None = None, *, kb: str | None = No
 
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
+    from planner.scenario import scenario_paths
+
+    files, skipped = scenario_paths(args.files)
+    for note in skipped:
+        print(f"skipped {note}", file=sys.stderr)
+    if not files:
+        raise StampError(f"no scenario files (*.toml) in {' '.join(args.files)}")
     rows = []
-    for path in args.files:
+    for path in map(str, files):
         for trial in range(args.trials):
             sc = load_scenario(path)
             seeds = list(sc.seeds) if args.trials == 1 else [sc.seeds[0] + trial]
@@ -123,7 +130,7 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     p.set_defaults(handler=_cmd_run)
 
     p = sub.add_parser("scenario", parents=[common], help="run scenario files and check their expectations")
-    p.add_argument("files", nargs="+", metavar="FILE")
+    p.add_argument("files", nargs="+", metavar="FILE", help="scenario files (*.toml) or folders of them; other files are skipped")
     p.add_argument("--trials", type=int, default=1, help="trials per file (seeds from the file's first seed on)")
     p.add_argument("--json", metavar="PATH")
     p.set_defaults(handler=_cmd_scenario)

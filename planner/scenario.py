@@ -158,6 +158,33 @@ def discover(folder: str | Path) -> list[Path]:
     return sorted(Path(folder).glob("*.toml"))
 
 
+def scenario_paths(args: Sequence[str | Path]) -> tuple[list[Path], list[str]]:
+    """The scenario files that command-line arguments name: files as given, folders by their
+    ``*.toml`` files (not their subfolders), in order and each once.
+
+    :returns: (files to run, notes on what was skipped: files that are no scenario file, i.e.
+        not ``*.toml``, such as a folder's README.md, and folders without scenario files)
+    :raises ScenarioError: an argument that does not exist
+    """
+    files: list[Path] = []
+    skipped: list[str] = []
+    for arg in args:
+        p = Path(arg)
+        if p.is_dir():
+            found = discover(p)
+            if not found:
+                skipped.append(f"{p}: a folder without scenario files (*.toml)")
+            files.extend(found)
+        elif p.is_file():
+            if p.suffix == ".toml":
+                files.append(p)
+            else:
+                skipped.append(f"{p}: not a scenario file (*.toml)")
+        else:
+            raise ScenarioError(f"{p}: no such scenario file or folder")
+    return list(dict.fromkeys(files)), skipped
+
+
 def find_case(folder: str | Path, case: int) -> Scenario:
     """The scenario file of paper case ``case`` (``caseN_*.toml``, its ``case`` key agreeing)."""
     hits = [load_scenario(p) for p in sorted(Path(folder).glob(f"case{case}_*.toml"))]
