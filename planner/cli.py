@@ -21,6 +21,7 @@ _COMMAND_MODULES = (
     "planner.cli_sim",  # perceive, render, bench sim
     "planner.cli_motion",  # bench motion
     "planner.cli_run",  # run, scenario, bench cases, bench faults
+    "planner.cli_commands",  # bench commands
 )
 
 

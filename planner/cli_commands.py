@@ -1,0 +1,163 @@
+"""``stamp bench commands``: the command corpus (``tests/commands/corpus.toml``) through the knowledge manager.
+
+Each phrasing of the corpus is parsed and reasoned over in its scene (the scene's percept
+fixture, no simulator) and its goal compared with the one the corpus gives, or its refusal with
+the error kind and message the corpus expects.  The same function backs the corpus test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import re
+import statistics
+import time
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Sequence
+
+from reasoner.errors import CommandError, GoalError, ScenarioError
+
+_REPO = Path(__file__).resolve().parent.parent
+CORPUS = _REPO / "tests" / "commands" / "corpus.toml"
+_GROUP_KEYS = {"scene", "context", "phrasings", "goal", "requests", "error", "match"}
+_ERRORS = {"CommandError": CommandError, "GoalError": GoalError}
+
+
+@dataclass(frozen=True)
+class Phrasing:
+    """One command of the corpus with the outcome it must have."""
+
+    text: str
+    scene: str
+    context: tuple[str, ...] = ()
+    goal: tuple[str, ...] | None = None  # exact goal set, or None for a refusal
+    requests: tuple[str, ...] | None = None  # exact request facts, when the corpus gives them
+    error: str | None = None  # "CommandError" or "GoalError"
+    match: str = ""  # regex the error message must contain
+
+    @property
+    def expected(self) -> str:
+        return " ".join(self.goal) if self.goal is not None else f"{self.error}: /{self.match}/"
+
+
+def _norm(atom: str) -> str:
+    return re.sub(r"\s+", "", atom)
+
+
+def load_corpus(path: str | Path = CORPUS) -> list[Phrasing]:
+    """Read a corpus file (format in its header); a malformed one raises ScenarioError naming the group."""
+    from planner.scenario import toml_error
+
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ScenarioError(f"{p}: no such corpus file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(toml_error(p, exc)) from None
+    groups = data.get("group")
+    if not isinstance(groups, list) or not groups:
+        raise ScenarioError(f"{p}: no [[group]] tables")
+    out: list[Phrasing] = []
+    for n, g in enumerate(groups, 1):
+        where = f"{p}: group {n}"
+        bad = set(g) - _GROUP_KEYS
+        if bad:
+            raise ScenarioError(f"{where}: unknown key(s) {', '.join(sorted(bad))}; known: {', '.join(sorted(_GROUP_KEYS))}")
+        if not isinstance(g.get("scene"), str) or not isinstance(g.get("phrasings"), list):
+            raise ScenarioError(f"{where}: needs 'scene' (a string) and 'phrasings' (a list of strings)")
+        if ("goal" in g) == ("error" in g):
+            raise ScenarioError(f"{where}: give either 'goal' or 'error' (with 'match')")
+        if "error" in g and g["error"] not in _ERRORS:
+            raise ScenarioError(f"{where}: 'error' must be one of {', '.join(_ERRORS)}, not {g['error']!r}")
+        goal = tuple(sorted(_norm(a) for a in g["goal"])) if "goal" in g else None
+        requests = tuple(_norm(a) for a in g["requests"]) if "requests" in g else None
+        for text in g["phrasings"]:
+            out.append(Phrasing(str(text), g["scene"], tuple(g.get("context", ())), goal, requests,
+                                g.get("error"), str(g.get("match", ""))))
+    return out
+
+
+def check_phrasing(km: Any, ph: Phrasing, percepts: Sequence[str]) -> dict[str, Any]:
+    """Run one phrasing; ``{"text", "scene", "expected", "got", "ok", "seconds"}`` (got: the goal or the error)."""
+    t0 = time.perf_counter()
+    problem = ""
+    try:
+        inf = km.infer(ph.text, ph.scene, percepts, list(ph.context))
+    except (CommandError, GoalError) as exc:
+        seconds = time.perf_counter() - t0
+        got = f"{type(exc).__name__}: {exc}"
+        if ph.error is None:
+            problem = "refused"
+        elif not isinstance(exc, _ERRORS[ph.error]) or not re.search(ph.match, str(exc)):
+            problem = "another refusal"
+    else:
+        seconds = time.perf_counter() - t0
+        goal = tuple(sorted(_norm(a) for a in inf.goal))
+        got = " ".join(goal)
+        if ph.goal is None:
+            problem = "not refused"
+        elif goal != ph.goal:
+            problem = "another goal"
+        elif ph.requests is not None and tuple(_norm(r) for r in inf.requests) != ph.requests:
+            problem = "other request facts"
+            got += "  (requests " + " ".join(inf.requests) + ")"
+    return {"text": ph.text, "scene": ph.scene, "context": list(ph.context), "expected": ph.expected, "got": got,
+            "ok": not problem, "problem": problem, "seconds": seconds}
+
+
+def run_corpus(phrasings: Sequence[Phrasing], kb: str | None = None, rules: str | None = None) -> dict[str, Any]:
+    """Every phrasing through a fresh knowledge manager: the bench's JSON object (``kind`` commands)."""
+    from planner.cli_knowledge import fixture_percepts
+    from reasoner.knowledge import KnowledgeManager
+
+    km = KnowledgeManager(kb, rules)
+    percepts: dict[str, list[str]] = {}
+    rows = []
+    for ph in phrasings:
+        if ph.scene not in percepts:
+            percepts[ph.scene] = fixture_percepts(ph.scene)
+            km.scene(ph.scene)
+            km.lexicon.prepare()
+        rows.append(check_phrasing(km, ph, percepts[ph.scene]))
+    passed = sum(r["ok"] for r in rows)
+    refusals = [r for r in rows if r["expected"].split(":")[0] in _ERRORS]
+    return {
+        "kind": "commands",
+        "machine": {"platform": platform.platform(), "python": platform.python_version(),
+                    "processor": platform.processor() or platform.machine()},
+        "phrasings": len(rows),
+        "passed": passed,
+        "accuracy": passed / len(rows) if rows else 0.0,
+        "refusals": len(refusals),
+        "median_s": statistics.median(r["seconds"] for r in rows) if rows else 0.0,
+        "misses": [r for r in rows if not r["ok"]],
+        "per_case": rows,
+    }
+
+
+def _cmd_bench_commands(args: argparse.Namespace) -> int:
+    corpus = load_corpus(args.corpus)
+    result = run_corpus(corpus, args.kb, args.rules)
+    result["corpus"] = str(args.corpus)
+    scenes = sorted({r["scene"] for r in result["per_case"]})
+    print(f"command corpus {args.corpus}: {result['phrasings']} phrasings ({result['refusals']} to refuse) in {', '.join(scenes)}")
+    for m in result["misses"]:
+        print(f"MISS [{m['scene']}] {m['text']!r}: {m['problem']}\n     expected {m['expected']}\n     got      {m['got']}")
+    print(f"accuracy {result['accuracy'] * 100:.1f}% ({result['passed']}/{result['phrasings']}), "
+          f"median {result['median_s'] * 1000:.1f} ms per phrasing (parse + reasoning)")
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+    return 0 if not result["misses"] else 1
+
+
+def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
+    """Add ``bench commands``."""
+    b = bench_sub.add_parser("commands", parents=[common], help="the command corpus: accuracy of everyday phrasings")
+    b.add_argument("--corpus", default=str(CORPUS), metavar="FILE", help="corpus file (default tests/commands/corpus.toml)")
+    b.add_argument("--json", metavar="PATH")
+    b.set_defaults(handler=_cmd_bench_commands)
