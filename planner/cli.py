@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from typing import Sequence
 
@@ -64,6 +65,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("stamp: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `stamp plan ... | head`: the reader has gone, nothing is wrong with stamp
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
+        except (OSError, ValueError, AttributeError):
+            pass
+        return 0
     except Exception as exc:  # a failure of a module (the simulator, a planner library): said, not dumped
         if args.debug:
             raise

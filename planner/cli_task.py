@@ -53,7 +53,8 @@ def plan_command(
     result = TaskPlanner(rules, limits).plan(init, goal, facts)
     t2 = time.perf_counter()
     out: dict[str, Any] = {
-        "command": command, "scene": scene, "context": list(inf.context), "goal": list(inf.goal),
+        "command": command, "scene": scene, "context": list(inf.context), "requests": list(inf.requests),
+        "ignored": list(inf.ignored), "goal": list(inf.goal),
         "states": list(inf.states), "constraints": list(inf.constraints), "status": result.status.value,
         "messages": list(result.messages), "compound_plan": [], "primitive_plan": [],
         "timings": {"knowledge_reasoning": inf.timings.get("knowledge_reasoning", t1 - t0), "task_planning": t2 - t1,
@@ -71,6 +72,8 @@ def plan_command(
 
 def _print_plan(out: dict[str, Any]) -> None:
     print(f"command:     {out['command']}  (scene {out['scene']}, context {' '.join(out['context']) or '-'})")
+    ignored = f"  (left out: {' '.join(out['ignored'])})" if out.get("ignored") else ""
+    print(f"understood:  {' '.join(out.get('requests', []))}{ignored}")
     print(f"goal:        {' '.join(out['goal'])}")
     print(f"states:      {' '.join(out['states'])}")
     print(f"constraints: {' '.join(out['constraints']) or '-'}")

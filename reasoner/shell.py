@@ -129,6 +129,8 @@ class KnowledgeShell(cmd.Cmd):
         self.inference = self.km.infer(arg, self.scene, self.percepts, self.context)
         inf = self.inference
         self.say(f"requests:    {' '.join(inf.requests)}")
+        if inf.ignored:
+            self.say(f"left out:    {' '.join(inf.ignored)} (fillers: English knows them only as adverbs)")
         self.say(f"goal:        {' '.join(inf.goal)}")
         self.say(f"constraints: {' '.join(inf.constraints) or '(none)'}")
         if inf.suitable:
