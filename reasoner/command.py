@@ -107,7 +107,7 @@ class Lexicon:
                     adjectives[phrase] = const
         places: dict[Phrase, set[str]] = {}
         prop_labels: dict[str, str] = {}
-        for p in sorted(g.subjects(RDF.type, rdflib.OWL.ObjectProperty)):
+        for p in sorted(g.subjects(RDF.type, rdflib.OWL.ObjectProperty), key=str):
             if not (isinstance(p, rdflib.URIRef) and p.startswith(STAMP)):
                 continue
             name = str(p)[len(STAMP) :]

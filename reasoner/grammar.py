@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 
 from reasoner import atoms, words
 from reasoner.errors import CommandError
-from reasoner.words import Phrase, tokenize
+from reasoner.words import tokenize
 
 if TYPE_CHECKING:
     from reasoner.command import Lexicon

@@ -196,7 +196,8 @@ def _disjoint_pairs(g: rdflib.Graph) -> set[frozenset[rdflib.term.Node]]:
     """Pairs of classes declared disjoint (owl:disjointWith, owl:AllDisjointClasses)."""
     pairs = {frozenset((a, b)) for a, b in g.subject_objects(OWL.disjointWith) if a != b}
     for node in g.subjects(RDF.type, OWL.AllDisjointClasses):
-        members = list(rdflib.collection.Collection(g, g.value(node, OWL.members)))
+        head = g.value(node, OWL.members)
+        members = list(rdflib.collection.Collection(g, head)) if head is not None else []
         pairs.update(frozenset((a, b)) for i, a in enumerate(members) for b in members[i + 1 :] if a != b)
     return pairs
 
@@ -231,7 +232,7 @@ def disjoint_clashes(g: rdflib.Graph) -> list[str]:
     for ind in sorted(why, key=str):
         # close the classes under subClassOf, keeping the chain each came by
         chain: dict[rdflib.term.Node, tuple[rdflib.term.Node, ...]] = {}
-        todo = [(c, (c,)) for c in sorted(why[ind], key=str)]
+        todo: list[tuple[rdflib.term.Node, tuple[rdflib.term.Node, ...]]] = [(c, (c,)) for c in sorted(why[ind], key=str)]
         while todo:
             c, path = todo.pop(0)
             if c in chain:

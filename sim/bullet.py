@@ -9,7 +9,6 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
-from types import ModuleType
 from typing import Any, Iterator
 
 
@@ -23,7 +22,7 @@ def _flush_c_stdio() -> None:
         pass
 
 
-def _import_pybullet() -> tuple[ModuleType, ModuleType]:
+def _import_pybullet() -> tuple[Any, Any]:
     """Import pybullet with the process's file descriptors 1 and 2 on /dev/null.
 
     The C extension prints "pybullet build time: ..." when it is imported (pybullet 3.2.7: to
