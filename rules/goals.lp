@@ -3,7 +3,7 @@
 % Inputs : request/2, request_kind/2, request_place/3 (reasoner.grammar: request(give, Class),
 %          request_kind(Class, Kind) from an adjective, request_place(Class, Property, PlaceClass)
 %          from a place phrase), states (states.lp: person/1, inCont/2, graspedBy/2, in/2, on/2),
-%          ontology facts (isa/2, subclass/2, suits/2, posX/2, posY/2), percepts (rpose/5, pose/7,
+%          ontology facts (isa/2, subclass/2, suits/2, posX/2, posY/2, locatedIn/2, locatedOn/2), percepts (rpose/5, pose/7,
 %          base/3), context facts (requester/1: who asked).
 % Outputs: goal/1 (a state atom), target/2 (requested class -> the individual chosen),
 %          unmet/2 (requested class -> why nothing was chosen: not_a_thing, nothing_in_scene,
@@ -17,7 +17,7 @@
 
 #defined isa/2. #defined request/2. #defined requester/1. #defined posX/2. #defined posY/2. #defined subclass/2.
 #defined rpose/5. #defined pose/7. #defined base/3. #defined suits/2.
-#defined request_kind/2. #defined request_place/3. #defined in/2. #defined on/2.
+#defined request_kind/2. #defined request_place/3. #defined in/2. #defined on/2. #defined locatedIn/2. #defined locatedOn/2.
 
 % Things one can ask for: physical objects and drinks.
 requestable(C) :- request(_, C), subclass(C, object).
@@ -40,6 +40,11 @@ fits(C, I) :- of_class(C, I), isa(I, K) : request_kind(C, K).
 % Several request_place facts of one class are alternatives ("from the fridge": in or on it).
 at_place(C, I) :- fits(C, I), request_place(C, locatedIn, P), in(I, J), isa(J, P).
 at_place(C, I) :- fits(C, I), request_place(C, locatedOn, P), on(I, J), isa(J, P).
+% ... or where the scene puts it (the ontology's locatedIn / locatedOn): the juice taken "from the
+% fridge" stays the one meant while the robot carries it away from there (the goal is inferred
+% again after every action).
+at_place(C, I) :- fits(C, I), request_place(C, locatedIn, P), locatedIn(I, J), isa(J, P).
+at_place(C, I) :- fits(C, I), request_place(C, locatedOn, P), locatedOn(I, J), isa(J, P).
 placed(C) :- request_place(C, _, _).
 candidate(C, I) :- fits(C, I), not placed(C).
 candidate(C, I) :- at_place(C, I).

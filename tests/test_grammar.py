@@ -136,6 +136,15 @@ def test_a_place_narrows_which_individual_is_meant(two_juices: KnowledgeManager,
     assert inf.goal == (goal,)
 
 
+def test_the_thing_stays_meant_once_carried_away_from_the_place(two_juices: KnowledgeManager) -> None:
+    # The goal is inferred again after every action: the juice the robot holds (seen at the robot,
+    # out of the fridge) is still the juice "from the fridge", by where the scene puts it.
+    carried = ["base(0,0,0)", "pose(obj_juice_cold,300,-200,900,0,0,0)", "rpose(obj_juice_cold,300,-200,900,0)"]
+    inf = two_juices.infer("Give me the juice from the fridge", "two_juices", carried)
+    assert "in(obj_juice_cold,obj_fridge)" not in inf.states
+    assert inf.goal == ("graspedBy(obj_human,obj_juice_cold)",)
+
+
 def test_nothing_at_the_place_is_said(two_juices: KnowledgeManager) -> None:
     with pytest.raises(GoalError, match="no juice in scene 'two_juices' is located on a refrigerator"):
         two_juices.infer("the juice on the fridge", "two_juices", [])
