@@ -81,13 +81,15 @@ def match(lx: "Lexicon", tokens: list[str]) -> list[Item]:
     items: list[Item] = []
     i = 0
     while i < len(tokens):
-        best: tuple[int, int, str, str | tuple[str, ...]] | None = None  # (-length, kind rank, kind, value)
+        # the longest phrase, then the kind ranked first, then the value (so that the answer
+        # does not depend on the order in which a word's forms come)
+        best: tuple[int, int, str, str, str | tuple[str, ...]] | None = None
         for first in forms[i]:
             for phrase, kind, value in index.get(first, ()):
                 n = len(phrase)
                 if i + n <= len(tokens) and all(phrase[k] in forms[i + k] for k in range(1, n)):
-                    cand = (-n, _KINDS.index(kind), kind, value)
-                    if best is None or cand[:2] < best[:2]:
+                    cand = (-n, _KINDS.index(kind), str(value), kind, value)
+                    if best is None or cand[:3] < best[:3]:
                         best = cand
         if best is None:
             kind = "filler" if words.harmless(tokens[i]) else "unknown"
@@ -95,7 +97,7 @@ def match(lx: "Lexicon", tokens: list[str]) -> list[Item]:
             i += 1
             continue
         n = -best[0]
-        items.append(Item(best[2], " ".join(tokens[i : i + n]), best[3]))
+        items.append(Item(best[3], " ".join(tokens[i : i + n]), best[4]))
         i += n
     return items
 
