@@ -33,18 +33,22 @@ scene_thing(I) :- isa(I, drink).
 % Furniture stays where it is: it is no candidate for bringing.
 portable(I) :- scene_thing(I), not isa(I, furniture).
 of_class(C, I) :- request(give, C), requestable(C), isa(I, C), portable(I).
+
 % An adjective narrows the class: the thing must be of every kind the command adds.
 fits(C, I) :- of_class(C, I), isa(I, K) : request_kind(C, K).
-% A place phrase narrows further: the thing must be in / on an individual of the place's class
-% (the properties stand for the states states.lp infers: locatedIn -> in/2, locatedOn -> on/2).
-% Several request_place facts of one class are alternatives ("from the fridge": in or on it).
+
+% A place phrase narrows further (several request_place facts of one class are alternatives:
+% "from the fridge" is in or on it); the properties stand for the states states.lp infers.
+% At the place: in / on an individual of the place's class (locatedIn -> in/2, locatedOn -> on/2).
 at_place(C, I) :- fits(C, I), request_place(C, locatedIn, P), in(I, J), isa(J, P).
 at_place(C, I) :- fits(C, I), request_place(C, locatedOn, P), on(I, J), isa(J, P).
-% ... or where the scene puts it (the ontology's locatedIn / locatedOn): the juice taken "from the
-% fridge" stays the one meant while the robot carries it away from there (the goal is inferred
-% again after every action).
+% The juice taken "from the fridge" stays the one meant while the robot carries it away (the goal
+% is inferred again after every action):
+% at the place also where the scene puts it (the ontology's locatedIn / locatedOn).
 at_place(C, I) :- fits(C, I), request_place(C, locatedIn, P), locatedIn(I, J), isa(J, P).
 at_place(C, I) :- fits(C, I), request_place(C, locatedOn, P), locatedOn(I, J), isa(J, P).
+
+% The candidates: what fits the words, and is at the place when the command names one.
 placed(C) :- request_place(C, _, _).
 candidate(C, I) :- fits(C, I), not placed(C).
 candidate(C, I) :- at_place(C, I).
