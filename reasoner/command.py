@@ -8,7 +8,8 @@ Every word the robot understands is in the ontology (kb/stamp.ttl):
 - ``stamp:adjective`` values narrow to their class ("hot" -> hot drinks);
 - the ``skos:altLabel`` values of object properties are prepositions ("in", "from" -> ``locatedIn``);
 - the word classes under ``stamp:Word`` hold the grammar's own words: ``stamp:FunctionWord``
-  (no meaning for the request), ``stamp:ConjunctionWord`` ("and"), ``stamp:NegationWord`` ("not").
+  (no meaning for the request), ``stamp:ConjunctionWord`` ("and"), ``stamp:NegationWord`` ("not"),
+  ``stamp:UnsupportedWord`` ("instead", "twice": a change to the request the robot cannot carry out).
 
 This module collects them (:class:`Lexicon`); :mod:`reasoner.grammar` reads a command with them
 and :mod:`reasoner.words` supplies English word forms and near spellings.  No word list lives in
@@ -49,6 +50,7 @@ class Lexicon:
     places: dict[Phrase, tuple[str, ...]] = field(default_factory=dict)  # preposition -> property names
     conjunctions: frozenset[Phrase] = frozenset()
     negations: frozenset[Phrase] = frozenset()
+    unsupported: frozenset[Phrase] = frozenset()  # words that change a request in a way the robot cannot act on
     class_labels: dict[str, str] = field(default_factory=dict)  # class constant -> its rdfs:label
     property_labels: dict[str, str] = field(default_factory=dict)  # property name -> its rdfs:label
     _index: dict[str, list[tuple[Phrase, str, str | tuple[str, ...]]]] = field(
@@ -77,7 +79,7 @@ class Lexicon:
         other: dict[Phrase, str] = {}
         adjectives: dict[Phrase, str] = {}
         grammar: dict[rdflib.URIRef, set[Phrase]] = {STAMP.FunctionWord: set(), STAMP.ConjunctionWord: set(),
-                                                    STAMP.NegationWord: set()}
+                                                    STAMP.NegationWord: set(), STAMP.UnsupportedWord: set()}
         labels: dict[str, str] = {}
         default = None
         for c in sorted(classes):
@@ -121,6 +123,7 @@ class Lexicon:
             adjectives=adjectives, places={k: tuple(sorted(v)) for k, v in places.items()},
             conjunctions=frozenset(grammar[STAMP.ConjunctionWord] - {()}),
             negations=frozenset(grammar[STAMP.NegationWord] - {()}),
+            unsupported=frozenset(grammar[STAMP.UnsupportedWord] - {()}),
             class_labels=labels, property_labels=prop_labels,
         )
 
@@ -136,12 +139,13 @@ class Lexicon:
     def entries(self) -> dict[str, list[tuple[Phrase, str, str | tuple[str, ...]]]]:
         """Every phrase as (phrase, kind, value), indexed by its first word (built once).
 
-        Kinds: negation, thing, adjective, place, verb, conjunction, function, other; the value is
+        Kinds: negation, unsupported, thing, adjective, place, verb, conjunction, function, other; the value is
         the class constant, the property names of a preposition, or "" for the grammar's words.
         """
         if not self._index:
             table: list[tuple[str, dict[Phrase, str | tuple[str, ...]]]] = [
-                ("negation", dict.fromkeys(self.negations, "")), ("thing", dict(self.things)),
+                ("negation", dict.fromkeys(self.negations, "")), ("unsupported", dict.fromkeys(self.unsupported, "")),
+                ("thing", dict(self.things)),
                 ("adjective", dict(self.adjectives)), ("place", dict(self.places)), ("verb", dict(self.verbs)),
                 ("conjunction", dict.fromkeys(self.conjunctions, "")), ("function", dict.fromkeys(self.function, "")),
                 ("other", dict(self.other)),

@@ -13,7 +13,8 @@ A command is read in two passes.
    narrows the thing asked for before it (or, when the command starts with it, the one after).
    Verbs, conjunctions and prepositions end a phrase; the first verb says the request (else the
    ontology's default request).  A negation refuses the command: the robot does not guess what
-   is left once "not" is dropped.
+   is left once "not" is dropped; so does a word the ontology knows to change a request in a way
+   the robot cannot carry out ("instead", "twice").
 
 The result, :class:`Understanding`, becomes the request facts the rules read (rules/README.md):
 ``request(Kind, Class)``, ``request_kind(Class, Kind)`` (the thing must also be of that class)
@@ -34,7 +35,7 @@ if TYPE_CHECKING:
     from reasoner.command import Lexicon
 
 # When one phrase has several meanings, the first kind here wins (a negation is never overlooked).
-_KINDS = ("negation", "thing", "adjective", "place", "verb", "conjunction", "function", "other")
+_KINDS = ("negation", "unsupported", "thing", "adjective", "place", "verb", "conjunction", "function", "other")
 
 
 @dataclass(frozen=True)
@@ -206,6 +207,11 @@ def understand(lx: "Lexicon", text: str) -> Understanding:
     if negations:
         raise CommandError(f"{text!r} says what not to do ({', '.join(repr(n) for n in negations)}); "
                            "the robot carries out what is asked for: say what you would like, e.g. \"Give me a cup\"")
+    unsupported = [it.words for it in items if it.kind == "unsupported"]
+    if unsupported:
+        raise CommandError(f"{text!r} changes the request in a way the robot cannot carry out"
+                           f" ({', '.join(repr(u) for u in unsupported)}): it brings each thing named once, now,"
+                           " from where it is; say just what you would like")
     reader = _Reader(lx, text)
     reader.read(items)
     if not reader.wanted:

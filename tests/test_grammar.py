@@ -70,6 +70,8 @@ def test_adverbs_are_left_out_and_reported(lexicon: Lexicon) -> None:
         ("Don't bring me a coffee", r"says what not to do \(\"don't\"\)"),
         ("Give me a coffee without milk", r"says what not to do \('without'\)"),
         ("Please do not pour me a juice", r"says what not to do \('do not'\)"),
+        ("Bring me a juice instead", r"changes the request in a way the robot cannot carry out \('instead'\)"),
+        ("Could you pour me a coffee twice?", r"cannot carry out \('twice'\)"),  # an adverb, yet not a filler
         ("Get me the milk from there", r"'from' in .* is not followed by a place"),
         ("Get me the milk from the cold fridge", r"'cold' .* describes the place 'fridge'"),
         ("Thanks!", r"names nothing the robot can bring"),
