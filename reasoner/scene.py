@@ -11,7 +11,7 @@ The dict (one entry per scene individual with a pose)::
      "bodies": [{"name", "classes" (snake_case, closed under subClassOf), "pose": {"xyz", "rpy"},
                  "parts": [{"name", "kind", "pose", "size", "radius", "height", "wall", "rgba", "side",
                             "joint": {"parent", "axis", "lower", "upper", "initial", "origin"}}],
-                 "affordances": [{"name", "kind", "pose", "size", "part", "side", "holdable", "round"}],
+                 "affordances": [{"name", "kind", "pose", "size", "part", "side", "holdable", "round", "spills"}],
                  "mass", "friction", "liquid", "liquid_particles", "located_in", "door_angle",
                  "extends_hand", "extra": {"liquid_rgba", "door_part", "located_on"}}]}
 """
@@ -161,10 +161,12 @@ def _affordance(idx: _Index, node: Any, owner: str) -> dict[str, Any]:
     if min(size) <= 0:
         raise KBError(f"{owner}: affordance {_local(node)} needs boxSizeX, boxSizeY and boxSizeZ > 0")
     on = p.get(STAMP.onPart)
-    holdable = any(_true(v) for c in idx.closure(idx.types(node)) for v in idx.g.objects(c, STAMP.handGrasp))
+    classes = idx.closure(idx.types(node))
+    holdable = any(_true(v) for c in classes for v in idx.g.objects(c, STAMP.handGrasp))
+    spills = any(_true(v) for c in classes for v in idx.g.objects(c, STAMP.spills))
     return {"name": _local(node), "kind": kind, "pose": _pose(p, ("boxX", "boxY", "boxZ", "boxRoll", "boxPitch", "boxYaw")),
             "size": size, "part": _local(on[0]) if on else "", "side": _str(p, STAMP.side) or "",
-            "holdable": holdable, "round": any(_true(v) for v in p.get(STAMP.boxRound, ()))}
+            "holdable": holdable, "round": any(_true(v) for v in p.get(STAMP.boxRound, ())), "spills": spills}
 
 
 def _true(value: Any) -> bool:

@@ -165,7 +165,7 @@ def world_view(world: "World") -> WorldView:
         affs = []
         for a in b.spec.affordances:
             p, q, size = world.affordance_world(name, a.name)
-            affs.append(AffordanceMsg(a.name, a.kind, Pose6D(tuple(p), bullet.rpy_from_quat(q), tuple(q)), tuple(size), a.holdable, a.round))  # type: ignore[arg-type]
+            affs.append(AffordanceMsg(a.name, a.kind, Pose6D(tuple(p), bullet.rpy_from_quat(q), tuple(q)), tuple(size), a.holdable, a.round, a.spills))  # type: ignore[arg-type]
         hinge = None
         angle = None
         for part, j in b.revolute.items():

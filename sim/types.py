@@ -71,6 +71,7 @@ class AffordanceBox:
     part: str = ""  # the shape part it moves with ("" = the body's base), e.g. the door for a door handle
     holdable: bool = False  # a hand closes on it (kb: stamp:handGrasp on its class)
     round: bool = False  # the box bounds a body round about the box's z axis (kb: stamp:boxRound)
+    spills: bool = False  # what it holds would spill if the object were turned (kb: stamp:spills on its class)
 
 
 @dataclass(frozen=True)
@@ -157,7 +158,7 @@ class SceneSpec:
                 )
             affs = tuple(
                 AffordanceBox(a["name"], a["kind"], Pose.from_dict(a.get("pose", {})), tuple(a["size"]), a.get("part", ""),  # type: ignore[arg-type]
-                              bool(a.get("holdable", False)), bool(a.get("round", False)))
+                              bool(a.get("holdable", False)), bool(a.get("round", False)), bool(a.get("spills", False)))
                 for a in b.get("affordances", ())
             )
             bodies.append(
@@ -209,6 +210,7 @@ class AffordanceMsg:
     size: Vec3
     holdable: bool = False  # a hand may close on it
     round: bool = False  # round about its z axis (a cup's outside), not a box
+    spills: bool = False  # what it holds would spill if the object were turned
 
 
 @dataclass(frozen=True)

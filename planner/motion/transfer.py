@@ -29,7 +29,6 @@ LEVEL_TILT = math.radians(3.0)  # a loaded tray tilts no more than this on its w
 WITHDRAW_M = 0.08  # the open hand backs off the handle it let go this far
 LEVEL_SPEED = 0.3  # ... and moves gently (what stands on it is not held)
 ROLLS = (math.pi / 2, -math.pi / 2, math.pi / 4, -math.pi / 4)  # turns about the offered part's axis (nothing to spill)
-SPILLING = ("contain", "pour")  # affordance kinds of a part that holds what would spill if turned
 
 
 def _handover_points(msg: BehaviorMessage, ctx: Ctx, hand: str, dual: bool = False, level: bool = False) -> list[np.ndarray]:
@@ -87,7 +86,7 @@ def offer_poses(msg: BehaviorMessage, ctx: Ctx, hand: str, baseline: bool = Fals
     rel = np.asarray(tp) - obj_c  # tool offset from the object's frame (rotates with the object)
     free = free_handle(obj, tp)
     # an object with no part that holds anything, and nothing standing on it, need not stay the way up it was taken
-    rollable = not riders(msg, held) and not any(a.kind in SPILLING for a in obj.affordances)
+    rollable = not riders(msg, held) and not any(a.spills for a in obj.affordances)
     if free is not None:  # held by one handle (a tray): the person takes the other, so that one goes to the hand
         rel = np.asarray(tp) - free
     cands = []
