@@ -144,3 +144,25 @@ def test_pouring_needs_a_held_drink_and_a_container():
         assert not res.ok and res.reason == "object not held"
     finally:
         w.close()
+
+
+def test_a_grasp_is_taken_only_where_the_pour_it_is_for_can_follow():
+    """The whole skill before anything moves: reaching across the body for the juice, the most natural
+    grasps leave no free tilt over the glass; the grasp sampler draws on until the pour's tilt is found
+    from the grasp (the look-ahead at the pour that follows), and that pour is then planned."""
+    w = World(scene_spec("drinks_table"), seed=0)
+    try:
+        bm = BehaviorManager(w)
+        view = world_view(w)
+        pour = build_message("pour_object", ["right_hand", "obj_juice", "obj_glass", "obj_table"], [("target_object", "obj_glass")], view)
+        close = build_message("close_hand", ["right_hand"], [], view)
+        grasp = bm.plan(replace(build_message("approach_arm", ["right_hand", "obj_juice", "obj_table"], [], view), then=(close, pour)))
+        assert grasp.ok, grasp.reason
+        assert grasp.details["rejected"].get("no pour from this grasp", 0) >= 1
+        assert bm.execute(grasp).ok
+        assert bm.execute(bm.plan(build_message("close_hand", ["right_hand"], [], world_view(w)))).ok
+        res = bm.plan(build_message("pour_object", ["right_hand", "obj_juice", "obj_glass", "obj_table"], [("target_object", "obj_glass")],
+                                    world_view(w)))
+        assert res.ok, res.reason
+    finally:
+        w.close()
