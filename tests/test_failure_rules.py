@@ -5,12 +5,12 @@ stand elsewhere (and not again where it failed), re-plan for what an action reve
 from __future__ import annotations
 
 from test_recovery import HOLD, REACH, SEEN, mug
-from test_system import FakePlanner, FakeWorld, machine
+from test_system import FakePlanner, FakeWorld
+from test_task import problem
 
 from planner.decompose import decompose
 from planner.system import PrimitiveAction, failure_facts, motion_failure_facts
 from planner.task import plan
-from test_task import problem
 
 
 def _reach_blocked(n: int, blockers: tuple[str, ...], stance=(0.0, 0.0, 0.0)) -> list[str]:
