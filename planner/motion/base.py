@@ -370,7 +370,7 @@ def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | No
         if max(abs(a - b) for a, b in zip(ctx.joint_positions(arm_joints(hand)), ctx.home(arm_joints(hand)))) < STOWED:
             continue
         home_steps = _free_arm_home(ctx, rec, hand)
-        if home_steps is None and carrying + [h for h in ARM_JOINTS if ctx.held_by(h)]:
+        if home_steps is None and any(ctx.held_by(h) for h in ARM_JOINTS):  # a load the other arm holds may stand there
             home_steps = _free_arm_home(ctx, rec, hand, home=False)  # out of the way for now
             later.append(hand)
         if home_steps is None:

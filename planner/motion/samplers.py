@@ -30,11 +30,23 @@ from sim.types import HandGeometry
 
 GRID_YAWS = 16  # approach directions of the first grid around a part
 BATCH = 48  # random candidates drawn at a time after the grid
+GIVE_UP = 2000  # random candidates in a row that all failed: the sampler has nothing more to give
 CLOSE_MARGIN = 0.004  # m: the open hand is this much wider than the part on each side, at least
 FLOOR_CLEARANCE = 0.006  # m: the open fingers and the palm stay this high above the support surface
 MIN_BITE = 0.015  # m: the fingertips reach at least this far into the part (or through a thinner one)
 TIP_PAST = 0.005  # m: natural depth: the fingertips just past the part's far face
 UPWARD = 0.5  # an approach rising more steeply than this (z of its direction) comes from below: none
+
+
+def _cheapest_first(grid: list, draw: Callable[[], list], give_up: int = GIVE_UP) -> Iterator:
+    """The grid's candidates by cost, then batches from ``draw`` (``BATCH`` draws each) by cost, until
+    ``give_up`` draws in a row gave nothing (every candidate of grasps, placements and stances has a cost)."""
+    yield from sorted(grid, key=lambda c: c.cost)
+    misses = 0
+    while misses < give_up:
+        batch = draw()
+        misses = 0 if batch else misses + BATCH
+        yield from sorted(batch, key=lambda c: c.cost)
 
 
 @dataclass(frozen=True)
@@ -196,15 +208,12 @@ def grasps(parts: Sequence[AffordanceMsg], hand: HandGeometry, toward: Sequence[
                 grid += got
                 if got:
                     break
-    grid.sort(key=lambda g: g.cost)
-    yield from grid
     rng = random.Random(seed)
     nrng = np.random.default_rng(seed)
     fams = [(aff, _families(aff, hand.opening, rng)) for aff in parts]
     fams = [(aff, fs) for aff, fs in fams if fs]
-    if not fams:
-        return
-    while True:
+
+    def draw() -> list[Grasp]:
         batch: list[Grasp] = []
         for aff, fs in fams:
             if len(fs) > 3:  # closing axes drawn round a part's section: new ones each batch
@@ -213,8 +222,9 @@ def grasps(parts: Sequence[AffordanceMsg], hand: HandGeometry, toward: Sequence[
                 n = max(4, BATCH // (len(fams) * len(fs)))
                 batch += _grasps_of(fam, hand, corners, nrng.uniform(0, 2 * math.pi, n), nrng.uniform(0, 1, n),
                                     nrng.uniform(-0.8, 0.8, n), nrng.choice([1.0, -1.0], n), floor_z, t)
-        batch.sort(key=lambda g: g.cost)
-        yield from batch
+        return batch
+
+    yield from _cheapest_first(grid, draw if fams else list)
 
 
 @dataclass(frozen=True)
@@ -267,26 +277,14 @@ def placements(surface: AffordanceMsg, half: Sequence[float], centre_offset: Seq
     lim_u, lim_w = sx - reach, sy - reach
     if lim_u < 0 or lim_w < 0:
         return
-    grid = []
     n = 9
-    for i in range(n):
-        for j in range(n):
-            for dyaw in (0.0,):
-                p = make(-lim_u + 2 * lim_u * i / (n - 1), -lim_w + 2 * lim_w * j / (n - 1), yaw0 + dyaw)
-                if p is not None:
-                    grid.append(p)
-    grid.sort(key=lambda p: p.cost)
-    yield from grid
-    misses = 0
-    while misses < 2000:  # a full surface yields nothing more
-        batch = []
-        for _ in range(BATCH):
-            p = make(rng.uniform(-lim_u, lim_u), rng.uniform(-lim_w, lim_w), yaw0 + rng.uniform(-0.6, 0.6))
-            if p is not None:
-                batch.append(p)
-        misses = misses + BATCH if not batch else 0
-        batch.sort(key=lambda p: p.cost)
-        yield from batch
+    grid = [make(-lim_u + 2 * lim_u * i / (n - 1), -lim_w + 2 * lim_w * j / (n - 1), yaw0) for i in range(n) for j in range(n)]
+
+    def draw() -> list[Placement]:  # a full surface yields nothing more
+        got = [make(rng.uniform(-lim_u, lim_u), rng.uniform(-lim_w, lim_w), yaw0 + rng.uniform(-0.6, 0.6)) for _ in range(BATCH)]
+        return [p for p in got if p is not None]
+
+    yield from _cheapest_first([p for p in grid if p is not None], draw)
 
 
 @dataclass(frozen=True)
@@ -333,15 +331,9 @@ def stances(target: Sequence[float], reach: tuple[float, float], valid: Callable
                 st = make(side, lo + f * (hi - lo), turn)
                 if st is not None:
                     grid.append(st)
-    grid.sort(key=lambda s: s.cost)
-    yield from grid
-    misses = 0
-    while misses < 5000:
-        batch = []
-        for _ in range(BATCH):
-            st = make(rng.uniform(-spread, spread), rng.uniform(lo, hi), rng.uniform(-0.5, 0.5))
-            if st is not None:
-                batch.append(st)
-        misses = misses + BATCH if not batch else 0
-        batch.sort(key=lambda s: s.cost)
-        yield from batch
+
+    def draw() -> list[Stance]:
+        got = [make(rng.uniform(-spread, spread), rng.uniform(lo, hi), rng.uniform(-0.5, 0.5)) for _ in range(BATCH)]
+        return [st for st in got if st is not None]
+
+    yield from _cheapest_first(grid, draw, give_up=5000)
