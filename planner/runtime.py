@@ -211,14 +211,9 @@ class RobotPort:
         msg = message(action)
         if action.atom in self.tried:
             msg = replace(msg, tried=tuple(self.tried[action.atom]))
-        # a base move looks ahead at what follows it, up to the next base move; a grasp at what it is for there
-        then = []
-        for a in upcoming:
-            nxt = message(a)
-            if nxt.robot_group == "base":
-                break
-            then.append(nxt)
-        msg = replace(msg, then=tuple(then))
+        # what follows, for the look-aheads: a base move serves the arm actions up to the next base move,
+        # a grasp what it is for (a pour here, a handover after the drive)
+        msg = replace(msg, then=tuple(message(a) for a in upcoming))
         return {"message": msg}
 
     def plan_motion(self, action: PrimitiveAction, values: Mapping[str, Any]) -> MotionOutcome:

@@ -11,7 +11,7 @@ import pytest
 from planner.motion.bench_motion import scene_spec
 from planner.motion.manager import BehaviorManager
 from sim.perception import world_view
-from planner.motion.base import HANDOVER_M
+from planner.motion.stand import HANDOVER_M
 from planner.motion.message import AffordanceMsg, ObjectMsg, Pose6D, WorldView, build_message, free_handle
 from planner.runtime import RunOptions, knowledge_manager, run_command
 from sim.types import SceneSpec
@@ -172,3 +172,39 @@ def test_driving_to_the_person_leaves_room_before_the_held_out_hands(cup_world):
     x, y, _ = w.robot.base_pose()
     for p in w.person_reach("obj_human").values():
         assert math.hypot(p[0] - x, p[1] - y) >= HANDOVER_M - 0.01, "a held-out hand would be over the robot"
+
+
+def test_a_grasp_is_kept_only_if_the_handover_after_the_drive_can_follow(cup_world):
+    """The pick looks past the base move at the handover it is for: from the stances the drive would
+    try, the hand holding the cup as the grasp would must reach an offer pose; an offer nobody could
+    reach (an extended hand far overhead) rules the grasp out, and a pick with no drive before the
+    handover leaves it to the checks made where the base stands."""
+    from dataclasses import replace as _replace
+    from itertools import islice
+
+    from planner.motion.approach import floor_under, holdable_parts
+    from planner.motion.followup import after_drive, handover_follows
+    from planner.motion.samplers import grasps
+    from planner.motion.skills import arm_joints
+
+    w = cup_world
+    bm = BehaviorManager(w)
+    ctx = bm.ctx
+    view = world_view(w)
+    close = build_message("close_hand", ["right_hand"], [], view)
+    drive = build_message("approach_base", ["obj_human"], [], view)
+    hand_over = build_message("transfer_object", ["right_hand", "obj_cup", "obj_human"], [("affordance", "grasp")], view)
+    pick = build_message("approach_arm", ["right_hand", "obj_cup", "obj_table"], [("affordance", "wrap")], view)
+    assert after_drive(_replace(pick, then=(close, hand_over)), "obj_cup") is None
+    later = after_drive(_replace(pick, then=(close, drive, hand_over)), "obj_cup")
+    assert later is not None and later[0].behavior == "MoveBase" and later[1].behavior == "TransferObject"
+    assert later[1].held_object == "obj_cup"
+    names = arm_joints("right_hand")
+    parts = holdable_parts(pick.target_object, pick.target_affordance)
+    draws = grasps(parts, ctx.hand_geometry("right_hand"), ctx.shoulder("right_hand"), floor_under(pick, pick.target_object), 0)
+    g, q = next((g, q) for g in islice(draws, 50) if (q := ctx.ik("right_hand", *g.pose())) is not None)
+    assert handover_follows(ctx, *later, "right_hand", names, q, g.pose())
+    g0 = later[1].goal_position
+    overhead = _replace(later[1], goal_name="person_hand", goal_position=Pose6D((g0.xyz[0], g0.xyz[1], g0.xyz[2] + 1.5)), person_reach=(),
+                        person_arcs=())
+    assert not handover_follows(ctx, later[0], overhead, "right_hand", names, q, g.pose())

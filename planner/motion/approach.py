@@ -20,6 +20,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from planner.motion.context import Ctx
+from planner.motion.followup import after_drive, before_drive, handover_follows
 from planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_axis
 from planner.motion.message import AffordanceMsg, BehaviorMessage, ObjectMsg
 from planner.motion.ompl_backend import PlanOptions
@@ -143,9 +144,14 @@ def _pick_checks(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, obj: ObjectMsg, 
             if not check_segments(lifting, up[1:]):
                 rec.reject(f"the lift meets {lifting.last_hit}")
                 return GOAL_COLLISION
-            pour = next((m for m in msg.then if m.behavior == "PourObject" and (m.hand or hand) == hand), None)
+            # the rest of the skill the grasp is for: a pour from here, a handover after the drive
+            pour = next((m for m in before_drive(msg) if m.behavior == "PourObject" and (m.hand or hand) == hand), None)
             if pour is not None and not pour_feasible(replace(pour, held_object=obj.name), ctx, rec):
-                rec.reject("no pour from this grasp")  # the rest of the skill the grasp is for
+                rec.reject("no pour from this grasp")
+                return NO_IK
+            later = after_drive(msg, obj.name)
+            if later is not None and not handover_follows(ctx, *later, hand, names, q_grasp, grasp, rec.opts.seed):
+                rec.reject("no handover from this grasp")
                 return NO_IK
     elif not door_swing_ok(ctx, hand, names, q_grasp, obj, waist):
         rec.reject("the door's swing out of reach")

@@ -2,225 +2,30 @@
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import replace
 from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
-from planner.motion.geometry import matrix_from_quat, wrap_angle, yaw_of
-from planner.motion.message import BehaviorMessage, ObjectMsg, free_handle
+from planner.motion.geometry import matrix_from_quat, wrap_angle
+from planner.motion.message import BehaviorMessage, free_handle
 from planner.motion.ompl_backend import PlanOptions
 from planner.motion.context import Ctx
 from planner.motion.lookahead import (FEASIBLE, MOVABLE_IN_WAY, WAIST_BLIND, arm_actions, feasible_for_all, home_yaw_towards, stow_end,
                                       target_point)
-from planner.motion.samplers import stances
+from planner.motion.stand import MAX_LOOK, stance_pool, stand_validity
+from planner.motion.floor import BASE_CLEARANCE, base_validity, footprints, in_base_frame, rect_hits_box
 from planner.motion.results import GOAL_COLLISION, NO_PATH, NO_STANCE, NO_WAY, MotionResult, Recorder, Step
-from planner.motion.skills import arm_joints, cartesian_path, centre as _centre, check_segments, plan_path, riders, supports_of, timed
+from planner.motion.skills import arm_joints, cartesian_path, check_segments, plan_path, riders, supports_of, timed
 from sim.types import ARM_JOINTS, BASE_JOINTS, TOOL_LINKS, WAIST_JOINTS
 
-BASE_HALF = (0.25, 0.23)  # the base's footprint (half sizes, m) as the 2D map sees it
-BASE_CLEARANCE = 0.03
-WORK_GAP = 0.3  # room between the base and a floor-standing target, for the arms to work in
-HAND_REACH_M = 0.46  # a held-out hand served from where the base centre is at most this far (horizontally)
-PERSON_MARGIN = 0.12  # ... but only this much from a person whose held-out hand is served
-BASE_HEIGHT = 0.35  # objects whose box starts above this pass over the base (things on tables)
-DOOR_GAP = 0.2  # room between the base and a closed door: the hands at home reach 0.18 m past the base, the handle must stay in reach
-DOOR_CLOSED = math.radians(10.0)
-ARMS_CENTRE, ARMS_HALF = (0.33, -0.015), (0.12, 0.265)  # the arms at home, in the base frame (m)
 CARRY_LIFT = 0.05  # a held object leaves its support by this much before the base drives
 QUICK_BASE_S = 0.15  # s: the RRT-Connect try of a base path
 GOOD_BASE = 1.25  # RRT* stops at a path this much longer than the straight line (+20 cm)
-HANDOVER_M = 0.32  # the base centre this far from where the person's hand goes: the arm offers it in front
-OFFER_SHORT = 0.8  # a tray held by its handle comes this fraction of the way from the person's centre to the held-out hand
 RIDER_TILT = math.radians(6.0)  # a carried tray tilts no more than this while something stands on it
-HAND_HEIGHT = 0.8  # the arms at home pass over furniture lower than this (a table)
-ONE_ARM = (0.33, 0.21), (0.12, 0.09)  # the left arm at home (mirror for the right), base frame (m)
 STOWED = 0.15  # rad: an arm this near its home posture is left as it is
-OPEN_GAP = 0.12  # ... and an open cabinet: the hands at home stay out of it, the arm reaches in
-STANCE_REACH = (0.22, 0.45)  # drawn stances: the acting shoulder this far (horizontally) from where the next arm action works
-MAX_LOOK = 16  # stances whose next arm action is checked before the base move gives up
 MAX_FALLBACK = 3  # stances where only a movable thing is in the way, tried in turn (a narrow way to one)
-AVOID_M = 0.12  # a stance this near one the rules rule out counts as that one
-
-
-def closed_door_handle(tgt: ObjectMsg | None) -> tuple[np.ndarray, float] | None:
-    """The handle centre of ``tgt``'s closed door and the yaw of the door's outward normal, if it has one."""
-    if tgt is None or tgt.hinge is None or tgt.door_angle is None or tgt.door_angle > DOOR_CLOSED:
-        return None
-    h = tgt.affordance("door_handle")
-    if h is None:
-        return None
-    p = np.asarray(h.pose.xyz)
-    yaw = tgt.pose.rpy[2]
-    ax = np.array([math.cos(yaw), math.sin(yaw)])  # the object's x axis; the door is on one side of it
-    side = 1.0 if float(np.dot(p[:2] - np.asarray(tgt.pose.xyz[:2]), ax)) > 0 else -1.0
-    return p, yaw_of(side * ax)
-
-
-def _front(o: ObjectMsg) -> np.ndarray | None:
-    """The outward normal (xy unit vector) of the side of ``o`` its door's hinge is on, if it has a door."""
-    if o.hinge is None:
-        return None
-    yaw = o.pose.rpy[2]
-    ax = np.array([math.cos(yaw), math.sin(yaw)])
-    return ax if float(np.dot(np.asarray(o.hinge[0][:2]) - np.asarray(o.pose.xyz[:2]), ax)) > 0 else -ax
-
-
-def _split_door(o: ObjectMsg) -> list[tuple[float, float, float, float]]:
-    """An open door's cabinet and its door leaf as separate boxes (their union box would hide the opening).
-
-    The cabinet is the union box cut at the hinge's plane (exact for a cabinet square to the world
-    axes); the leaf is a row of small boxes from the hinge to just past the handle.
-    """
-    x0, y0, x1, y1 = o.box[0][0], o.box[0][1], o.box[1][0], o.box[1][1]
-    front, handle = _front(o), o.affordance("door_handle")
-    if front is None or handle is None or o.door_angle is None or o.door_angle <= DOOR_CLOSED:
-        return [(x0, y0, x1, y1)]
-    h = np.asarray(o.hinge[0][:2])  # type: ignore[index]
-    cut = [x0, y0, x1, y1]
-    k = int(np.argmax(np.abs(front)))
-    if front[k] > 0:
-        cut[2 + k] = min(cut[2 + k], h[k] + 0.03)
-    else:
-        cut[k] = max(cut[k], h[k] - 0.03)
-    out = [tuple(cut)]
-    d = np.asarray(handle.pose.xyz[:2]) - h
-    length = float(np.linalg.norm(d)) + 0.06
-    u = d / max(float(np.linalg.norm(d)), 1e-9)
-    n = int(math.ceil(length / 0.05))
-    for i in range(n + 1):
-        p = h + u * (length * i / n)
-        out.append((p[0] - 0.03, p[1] - 0.03, p[0] + 0.03, p[1] + 0.03))
-    return out  # type: ignore[return-value]
-
-
-def _footprints(msg: BehaviorMessage) -> tuple[list[tuple[float, float, float, float]], list[tuple[float, float, float, float]]]:
-    """The 2D map: xy boxes of everything the base could hit, and the door leaves the arms could hit."""
-    out, leaves = [], []
-    for o in (*msg.static_objects, *msg.dynamic_objects, *([msg.target_object] if msg.target_object else [])):
-        if o.box[0][2] < BASE_HEIGHT:
-            own = _split_door(o)
-            leaves.extend(own[1:])
-            # a person's held-out arm passes over the base: the base map keeps the low parts (the
-            # arm motions' own collision checks see the arm)
-            out.append(o.footprint if o.footprint is not None and o.hinge is None else own[0])
-    return out, leaves
-
-
-def _hits(cx: float, cy: float, yaw: float, hx: float, hy: float, box: tuple[float, float, float, float]) -> bool:
-    """The rectangle (centre, yaw, half sizes) overlaps the axis-aligned box (separating axes)."""
-    x0, y0, x1, y1 = box
-    bhx, bhy = (x1 - x0) / 2, (y1 - y0) / 2
-    dx, dy = cx - (x0 + x1) / 2, cy - (y0 + y1) / 2
-    ca, sa = math.cos(yaw), math.sin(yaw)
-    if abs(dx) > hx * abs(ca) + hy * abs(sa) + bhx or abs(dy) > hx * abs(sa) + hy * abs(ca) + bhy:
-        return False  # separated along a world axis
-    if abs(dx * ca + dy * sa) > hx + bhx * abs(ca) + bhy * abs(sa):
-        return False  # ... or along the rectangle's own
-    return abs(-dx * sa + dy * ca) <= hy + bhx * abs(sa) + bhy * abs(ca)
-
-
-def base_validity(boxes: Sequence[tuple[float, float, float, float]], clearance: float = BASE_CLEARANCE,
-                  tall: Sequence[tuple[float, float, float, float]] = ()) -> Callable[[Sequence[float]], bool]:
-    """(x, y, yaw) -> the base rectangle, grown by ``clearance``, overlaps no box; nor do the robot's upper
-    body (over the base) and its arms (at home, reaching out in front of it) overlap a ``tall`` box (a door
-    leaf at their height)."""
-    hx, hy = BASE_HALF[0] + clearance, BASE_HALF[1] + clearance
-    (ox, oy), (ax, ay) = ARMS_CENTRE, ARMS_HALF
-
-    def valid(q: Sequence[float]) -> bool:
-        x, y, yaw = q[0], q[1], q[2]
-        if any(_hits(x, y, yaw, hx, hy, b) for b in boxes):
-            return False
-        if any(_hits(x, y, yaw, hx, hy, b) for b in tall):  # the torso and shoulders stand over the base
-            return False
-        c, s = math.cos(yaw), math.sin(yaw)
-        cx, cy = x + ox * c - oy * s, y + ox * s + oy * c
-        return not any(_hits(cx, cy, yaw, ax + clearance, ay + clearance, b) for b in tall)
-
-    return valid
-
-
-def base_goal(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], baseline: bool, standoff: float = 0.32,
-              offer: Sequence[float] | None = None, offer_valid: Callable[[Sequence[float]], bool] | None = None
-              ) -> list[tuple[float, float, float]]:
-    """Base poses facing the target from its approach side, as close as the map allows.
-
-    :param offer: base-frame (x, y) of what the hands carry, held off-centre (a tray by its handle):
-        driving to a person, the base first tries to stand where that comes before the person's hand
-        (checked with ``offer_valid``, default ``valid``).
-    """
-    if msg.goal_position is not None and msg.target_object is None:
-        g = msg.goal_position
-        return [(g.xyz[0], g.xyz[1], g.rpy[2])]
-    tgt = msg.target_object
-    if tgt is None:
-        return []
-    c = _centre(tgt) if msg.goal_name != "person_hand" else np.asarray(msg.goal_position.xyz)  # type: ignore[union-attr]
-    if tgt.footprint is not None and msg.goal_name != "person_hand":  # stand off the body, not its held-out arm
-        f = tgt.footprint
-        c = np.array([(f[0] + f[2]) / 2, (f[1] + f[3]) / 2, c[2]])
-    cur = msg.current_position.xyz if msg.current_position else (0.0, 0.0, 0.0)
-    home = yaw_of(np.asarray(cur[:2]) - c[:2])  # from the target towards where the robot is now
-    if msg.person_reach and offer is not None:  # a tray is served from the person's front, where their hands reach out
-        home = yaw_of(np.mean(np.asarray(msg.person_reach, float)[:, :2], axis=0) - c[:2])
-    door = closed_door_handle(tgt)
-    front = _front(tgt)
-    on_it = _standing_on(msg, tgt)
-    if on_it is not None and door is None and front is None:  # a table: stand by what stands on it, square to its nearest side
-        c = on_it
-        x0, y0, x1, y1 = tgt.box[0][0], tgt.box[0][1], tgt.box[1][0], tgt.box[1][1]
-        sides = [(c[0] - x0, math.pi), (x1 - c[0], 0.0), (c[1] - y0, -math.pi / 2), (y1 - c[1], math.pi / 2)]
-        home = min(sides, key=lambda e: e[0] - 0.05 * math.cos(wrap_angle(e[1] - home)))[1]
-    if door is not None:  # a closed door is opened by its handle: face the handle, square to the door
-        c, home = door[0], door[1]
-    elif front is not None:  # an open one: face the opening, square to it
-        inside = tgt.affordance("contain")
-        c, home = (np.asarray(inside.pose.xyz) if inside else c), yaw_of(front)
-    found = []
-    if offer is not None and msg.person_reach:
-        found = _offering_poses(msg, offer_valid or valid, c, home, offer)
-    offsets = [math.radians(d) for d in range(-150, 181, 30)]
-    # beside an open door the arms may need the base shifted along the opening, away from the leaf
-    shifts = (0.0, 0.04, -0.04, 0.08, -0.08) if front is not None and door is None else (0.0,)
-    if on_it is not None and door is None and front is None:
-        # by a table, one arm (at home) must stay clear of what stands there; the tie goes to the
-        # tray standing before the right arm (the action library prefers the right hand)
-        shifts = (0.0, -0.06, 0.06, -0.12, 0.12, -0.18, 0.18)
-    for off in offsets:
-        a = home + off
-        u = np.array([math.cos(a), math.sin(a)])
-        for shift in shifts:
-            for k in range(45):  # march out until the footprint is free, but stay within reach
-                d = standoff + 0.02 * k
-                q = (float(c[0] + u[0] * d - u[1] * shift), float(c[1] + u[1] * d + u[0] * shift), wrap_angle(a + math.pi))
-                if valid(q):
-                    found.append((d + 0.15 * abs(off) + 0.5 * abs(shift) + (1e-3 if shift > 0 else 0.0), q))
-                    break
-    if baseline:
-        return [q for _, q in found]
-    return [q for _, q in sorted(found)]
-
-
-def _offering_poses(msg: BehaviorMessage, valid: Callable[[Sequence[float]], bool], c: np.ndarray, home: float,
-                    offer: Sequence[float]) -> list[tuple[float, tuple[float, float, float]]]:
-    """Base poses facing the person that bring the carried object (base-frame ``offer``) in front of one of
-    the person's hands, a little short of where it is held out (the person reaches the rest), ranked first."""
-    out = []
-    for p in msg.person_reach:
-        p_near = c[:2] + (np.asarray(p[:2]) - c[:2]) * OFFER_SHORT  # the hand lower on its arm's sweep is nearer the body
-        for off in (0.0, -0.3, 0.3, -0.6, 0.6):
-            yaw = wrap_angle(home + off + math.pi)
-            r = np.array([[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]])
-            for back in (0.0, 0.05, 0.1, 0.15):
-                xy = p_near - r @ (np.asarray(offer[:2]) + np.array([back, 0.0]))
-                q = (float(xy[0]), float(xy[1]), yaw)
-                if valid(q):
-                    out.append((-10.0 + 0.1 * abs(off) + back, q))  # before any other stand-off
-                    break
-    return out
 
 
 def _path_free(valid: Callable[[Sequence[float]], bool], path: Sequence[Sequence[float]], step: float = 0.02) -> bool:
@@ -280,13 +85,7 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
         if drawn is not None:
             steps.append(timed(ctx, names, drawn, slow=0.3))
         return steps
-    with ctx.assume(WAIST_JOINTS, w_home, {}):
-        sh = np.asarray(ctx.shoulder(hand))
-        goal = None
-        for reach in (0.34, 0.4, 0.28):
-            goal = ctx.ik(hand, (sh[0] + fwd[0] * reach, sh[1] + fwd[1] * reach, up[2]), orn, seeds=[lifted[-1]])
-            if goal is not None:
-                break
+    goal = _carry_pose(ctx, hand, names, w_home, lifted[-1], up, orn, fwd, valid)
     if goal is None:
         return steps  # lifted, at least: nothing drags
     # out of a cabinet the free path is narrow: draw the object straight back towards the shoulder first
@@ -303,6 +102,29 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
     return steps
 
 
+def _carry_pose(ctx: Ctx, hand: str, names: tuple[str, ...], w_home: Sequence[float], seed: Sequence[float], up: Sequence[float],
+                orn: Sequence[float], fwd: np.ndarray, valid: Callable[[Sequence[float]], bool]) -> tuple[float, ...] | None:
+    """Arm joints that hold the object as it is carried (held as now, in front of the shoulder with the
+    waist upright), free of what stands near (a person beside the table): the nearest of a few reaches,
+    heights and sideways offsets that is free, or the first one with an IK solution if none is."""
+    first = None
+    with ctx.assume(WAIST_JOINTS, w_home, {}):
+        sh = np.asarray(ctx.shoulder(hand))
+        side = np.array([-fwd[1], fwd[0]])
+        out = 1.0 if float(np.dot(sh[:2] - np.asarray(ctx.joint_positions(BASE_JOINTS)[:2]), side)) > 0 else -1.0
+        for lat in (0.0, 0.08 * out, 0.16 * out):
+            for reach in (0.34, 0.4, 0.28):
+                for dz in (0.0, 0.08):
+                    p = (sh[0] + fwd[0] * reach + side[0] * lat, sh[1] + fwd[1] * reach + side[1] * lat, up[2] + dz)
+                    q = ctx.ik(hand, p, orn, seeds=[seed])
+                    if q is None:
+                        continue
+                    if valid(tuple(w_home) + tuple(q)):
+                        return q
+                    first = first or q
+    return first
+
+
 def _draw_in_level(ctx: Ctx, hand: str, names: tuple[str, ...], q: tuple[float, ...], up: Sequence[float], orn: Sequence[float],
                    fwd: np.ndarray, valid: Callable[[Sequence[float]], bool]) -> list[tuple[float, ...]] | None:
     """The held object moved straight, orientation kept, to in front of the shoulder (or part way there)."""
@@ -317,39 +139,6 @@ def _draw_in_level(ctx: Ctx, hand: str, names: tuple[str, ...], q: tuple[float, 
         if check_segments(valid, full):
             return path
     return None
-
-
-def _standing_on(msg: BehaviorMessage, support: ObjectMsg) -> np.ndarray | None:
-    """The centre (xy, and the support's top) of the movable things standing on ``support``, if any."""
-    aff = support.affordance("support")
-    if aff is None:
-        return None
-    top = aff.pose.xyz[2] + aff.size[2] / 2
-    pts = [_centre(o) for o in msg.dynamic_objects
-           if abs(o.box[0][2] - top) < 0.03 and all(support.box[0][i] < _centre(o)[i] < support.box[1][i] for i in (0, 1))]
-    return np.mean(pts, axis=0) if pts else None
-
-
-def _things_on(msg: BehaviorMessage, support: ObjectMsg) -> list[tuple[float, float, float, float]]:
-    """xy boxes of the movable things standing on ``support``."""
-    aff = support.affordance("support")
-    if aff is None:
-        return []
-    top = aff.pose.xyz[2] + aff.size[2] / 2
-    return [(o.box[0][0], o.box[0][1], o.box[1][0], o.box[1][1]) for o in msg.dynamic_objects
-            if abs(o.box[0][2] - top) < 0.03 and all(support.box[0][i] < _centre(o)[i] < support.box[1][i] for i in (0, 1))]
-
-
-def _one_arm_clear(valid: Callable[[Sequence[float]], bool], boxes: Sequence[tuple[float, float, float, float]]) -> Callable[[Sequence[float]], bool]:
-    """``valid`` and one arm (at home) above none of ``boxes``: a carried thing lifts clear of the other arm."""
-    (ox, oy), (hx, hy) = ONE_ARM
-
-    def clear(q: Sequence[float], side: float) -> bool:
-        c, s = math.cos(q[2]), math.sin(q[2])
-        cx, cy = q[0] + ox * c - side * oy * s, q[1] + ox * s + side * oy * c
-        return not any(_hits(cx, cy, q[2], hx, hy, b) for b in boxes)
-
-    return lambda q: valid(q) and (clear(q, 1.0) or clear(q, -1.0))
 
 
 def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | None:
@@ -480,7 +269,7 @@ def _carry_clear(valid: Callable[[Sequence[float]], bool], rects: Sequence[tuple
         c, s = math.cos(q[2]), math.sin(q[2])
         for ox, oy, hx, hy, near in checks:
             cx, cy = q[0] + ox * c - oy * s, q[1] + ox * s + oy * c
-            if any(_hits(cx, cy, q[2], hx, hy, b) for b in near):
+            if any(rect_hits_box(cx, cy, q[2], hx, hy, b) for b in near):
                 return False
         return True
 
@@ -523,14 +312,6 @@ def _escape(start: Sequence[float], valid: Callable[[Sequence[float]], bool],
             if valid(q) and _path_free(floor, [tuple(start), q]):
                 return q
     return None
-
-
-def _handover_room(valid: Callable[[Sequence[float]], bool], reach: Sequence[Sequence[float]],
-                   need: float) -> Callable[[Sequence[float]], bool]:
-    """``valid`` and the person's nearest held-out hand point at least ``need`` m from the base centre:
-    room for the arm to offer there (a person's hand over the base cannot be served)."""
-    pts = [(float(p[0]), float(p[1])) for p in reach]
-    return lambda q: valid(q) and min(math.hypot(x - q[0], y - q[1]) for x, y in pts) >= need
 
 
 def _held_name(ctx: Ctx) -> str | None:
@@ -578,7 +359,7 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
     stow = _stow_arms(ctx, rec, msg)
     if stow is None:
         return rec.fail("cannot lift the held object or bring the free arm home before driving", "blocked")
-    boxes, leaves = _footprints(msg)
+    boxes, leaves = footprints(msg)
     valid = base_validity(boxes, tall=leaves)
     start = ctx.joint_positions(BASE_JOINTS)
     escape: list[tuple[float, float, float]] = []
@@ -594,44 +375,16 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
     carrying = _carry_clear(valid, rects, msg)
     if carrying(start):  # a carried tray reaches out in front: it must not meet a person or a shelf either
         valid = carrying
-    goal_valid = valid
-    tgt = msg.target_object
-    if tgt is not None and tgt.box[0][2] < BASE_HEIGHT and tgt.box[1][2] > HAND_HEIGHT:
-        # standing on the floor and taller than the hands reach over (a person, a fridge): leave room to work
-        g = WORK_GAP if tgt.hinge is None else DOOR_GAP if closed_door_handle(tgt) is not None else OPEN_GAP
-        if msg.goal_name == "person_hand":  # the work is at the held-out hand, not at the body: only a personal margin
-            g = PERSON_MARGIN
-        own = _split_door(tgt)
-        b0 = own[0]
-        if msg.goal_name == "person_hand" and tgt.footprint is not None and tgt.hinge is None:
-            b0 = tgt.footprint  # the body, not its bounds with the held-out arm (the map has the footprint too)
-        grown = [b for b in boxes if b != b0] + [(b0[0] - g, b0[1] - g, b0[2] + g, b0[3] + g)]
-        goal_valid = base_validity(grown, tall=leaves)
-        if valid is carrying:
-            goal_valid = _carry_clear(goal_valid, rects, msg)
-    any_stand = goal_valid
-    if msg.goal_name == "person_hand" and msg.goal_position is not None:  # the held-out hand within the arm's easy reach
-        hx, hy = msg.goal_position.xyz[0], msg.goal_position.xyz[1]
-        goal_valid = lambda q: math.hypot(q[0] - hx, q[1] - hy) <= HAND_REACH_M and any_stand(q)  # noqa: E731
-    offer_valid = goal_valid
-    if msg.person_reach:  # a handover follows: the person's hand out in front, not over the base
-        goal_valid = _handover_room(goal_valid, msg.person_reach, HANDOVER_M + _held_off_centre(ctx, msg))
-    on = _things_on(msg, tgt) if tgt is not None else []
-    if on:
-        goal_valid = _one_arm_clear(goal_valid, on)
-    offer = _offer_point(ctx, msg, stow)
-    goals = base_goal(msg, goal_valid, baseline, offer=offer, offer_valid=offer_valid)
+    carry = (lambda v: _carry_clear(v, rects, msg)) if valid is carrying else None
+    goal_valid, offer_valid = stand_validity(msg, boxes, leaves, valid, carry, _held_off_centre(ctx, msg))
     serve = [] if baseline else arm_actions(msg)  # every arm action before the next base move
     nxt = serve[0] if serve else None
     point = target_point(nxt) if nxt is not None else None
     arms = stow_end(stow)
     # the natural stances first, then stances drawn round where the next arm action works
-    more: Iterator[tuple[float, float, float]] = iter(())
-    if point is not None:
-        hand = nxt.hand or "right_hand"  # type: ignore[union-attr]
-        sh = _in_base_frame(ctx, ctx.shoulder(hand))
-        more = (st.pose for st in stances(point, STANCE_REACH, goal_valid, home_yaw_towards(start, point),
-                                         seed=opts.seed, offset=sh))
+    sh = in_base_frame(ctx, ctx.shoulder(nxt.hand or "right_hand")) if nxt is not None else (0.0, 0.0)
+    goals = stance_pool(msg, goal_valid, offer_valid, point, home_yaw_towards(start, point) if point is not None else 0.0, sh,
+                        opts.seed, _offer_point(ctx, msg, stow), baseline, MAX_LOOK if serve else None)
     if not goals and point is None:
         return rec.fail(GOAL_COLLISION if msg.target_object else "no goal position", NO_STANCE,
                         msg.target_object.name if msg.target_object else "")
@@ -645,8 +398,7 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
     reason, kind = NO_PATH, NO_WAY
     # stances the arm alone serves first, then ones the waist must help at, then (last) ones where only a
     # movable thing stands in the next action's way (the plan will learn of it there); checked lazily
-    pool = list(itertools.islice(itertools.chain(goals, more), MAX_LOOK)) if serve else list(goals)
-    pool = [g for g in pool if not any(math.hypot(g[0] - x, g[1] - y) < AVOID_M for x, y in msg.avoid_stances)]
+    pool = goals
     fallback: list[tuple[float, float, float]] = []
     tried: set[tuple[float, float, float]] = set()
     verdicts: dict[tuple[Any, ...], str] = {}
@@ -701,12 +453,4 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
     subject = (nxt.target_object.name if nxt is not None and nxt.target_object is not None
                else msg.target_object.name if msg.target_object is not None else "")
     return rec.fail(reason, kind, subject, nxt.hand or "" if nxt is not None else "", stance=tuple(start))  # type: ignore[arg-type]
-
-
-def _in_base_frame(ctx: Ctx, p: Sequence[float]) -> tuple[float, float]:
-    """A world point's (x, y) in the base frame as the base stands now."""
-    bx, by, yaw = ctx.joint_positions(BASE_JOINTS)
-    dx, dy = p[0] - bx, p[1] - by
-    return (dx * math.cos(yaw) + dy * math.sin(yaw), -dx * math.sin(yaw) + dy * math.cos(yaw))
-
 

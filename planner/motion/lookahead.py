@@ -10,23 +10,19 @@ behavior itself plans the motion once the base stands there.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from planner.motion.approach import grasp_in_reach, holdable_parts
 from planner.motion.context import Ctx
-from planner.motion.geometry import quat_from_matrix
-from planner.motion.message import BehaviorMessage, Pose6D
+from planner.motion.message import BehaviorMessage
 from planner.motion.place import place_in_reach
 from planner.motion.results import Recorder
-from planner.motion.skills import held_as_now
-from planner.motion.transfer import offer_poses
+from planner.motion.transfer import offer_in_reach
 from sim.types import BASE_JOINTS
 
 LOOK_GRASPS = 6  # grasps of the next target tried from a candidate stance
-LOOK_OFFERS = 24  # offer poses of a handover tried from a candidate stance
 BASE_BEHAVIORS = ("MoveBase",)
 HAND_BEHAVIORS = ("OpenCloseHand",)
 ARM_BEHAVIORS = ("ApproachToObject", "RelocateObstacle", "TransferObject", "PlaceObject", "PutObject", "PourObject")
@@ -49,7 +45,7 @@ def next_arm_action(msg: BehaviorMessage) -> BehaviorMessage | None:
     return arms[0] if arms else None
 
 
-WAIST_BLIND = ("TransferObject", "PourObject")  # look-aheads that do not ask whether the waist helps
+WAIST_BLIND = ("PourObject",)  # look-aheads that do not ask whether the waist helps
 
 
 def feasible_for_all(ctx: Ctx, rec: Recorder, stance: Sequence[float], actions: Sequence[BehaviorMessage],
@@ -105,7 +101,7 @@ def feasible_from(ctx: Ctx, rec: Recorder, stance: Sequence[float], nxt: Behavio
         if nxt.behavior in ("PlaceObject", "PutObject"):
             return FEASIBLE if place_in_reach(ctx, nxt, hand, waist=waist) else INFEASIBLE
         if nxt.behavior == "TransferObject" and nxt.held_object and nxt.target_object is not None:
-            return FEASIBLE if offer_in_reach(ctx, nxt, hand, also) else INFEASIBLE
+            return FEASIBLE if offer_in_reach(ctx, nxt, hand, also, waist) else INFEASIBLE
         point = target_point(nxt)
         if point is None:
             return FEASIBLE
@@ -114,33 +110,6 @@ def feasible_from(ctx: Ctx, rec: Recorder, stance: Sequence[float], nxt: Behavio
         reach = ctx.reach(hand) + (0.1 if waist else 0.0)
         near = min(float(np.linalg.norm(np.asarray(ctx.shoulder(hand)) - p)) for p in points)
         return FEASIBLE if near <= reach else INFEASIBLE
-
-
-def offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, also: Sequence[Sequence[float]] = ()) -> bool:
-    """Some of the first offer poses of a handover (at the person's held-out hand, either hand) has an IK
-    solution for the hand holding the object as it holds it now (no path, no collision check)."""
-    held = held_as_now(ctx, nxt, hand)
-    variants = [nxt]
-    if nxt.goal_name == "person_reach":  # which of the person's hands takes it is chosen once the robot stands there
-        variants += [replace(nxt, goal_position=Pose6D(tuple(float(v) for v in arc[0])), person_reach=arc)
-                     for arc in nxt.person_arcs if arc]
-    shoulder = np.asarray(ctx.shoulder(hand))
-    variants.sort(key=lambda v: float(np.linalg.norm(np.asarray(v.goal_position.xyz) - shoulder)) if v.goal_position else 0.0)
-    for v in variants:
-        cands = offer_poses(replace(v, target_object=held), ctx, hand)
-        if isinstance(cands, str):
-            continue
-        # round the offer points (10 cm apart: the person's arm's sweep, not the small offsets at each point)
-        # taking their turns in order: the first turn at every point, then the second, ... -- in reach only
-        buckets: dict[tuple[float, ...], list[tuple[np.ndarray, np.ndarray]]] = {}
-        for m, p in cands:
-            if float(np.linalg.norm(p - shoulder)) <= ctx.reach(hand):
-                buckets.setdefault(tuple(np.round(np.asarray(p) / 0.1)), []).append((m, p))
-        picks = [b[i] for i in range(max((len(b) for b in buckets.values()), default=0)) for b in buckets.values() if i < len(b)]
-        for k, (m, p) in enumerate(picks[:LOOK_OFFERS]):
-            if ctx.ik(hand, p, quat_from_matrix(m), quick=k >= 2) is not None:  # the first ones searched harder
-                return True
-    return False
 
 
 def stow_end(steps: Sequence[Any]) -> dict[str, float]:

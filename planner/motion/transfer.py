@@ -10,16 +10,17 @@ takes it and the robot's hand(s) open.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Sequence
 
 import numpy as np
 
 from planner.motion.context import Ctx
 from planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_axis, rot_z, side_grasp, wrap_angle, yaw_of
-from planner.motion.message import HELD_OFF_CENTRE, BehaviorMessage, free_handle
+from planner.motion.message import HELD_OFF_CENTRE, BehaviorMessage, Pose6D, free_handle
 from planner.motion.ompl_backend import PlanOptions
 from planner.motion.results import GOAL_COLLISION, NO_IK, NO_PATH, NOT_HELD, MotionResult, Recorder, Step
-from planner.motion.skills import (ARM_SPEED, SLOW, arm_joints, cartesian_path, check_segments, lift_path, other_hand,
+from planner.motion.skills import (ARM_SPEED, SLOW, arm_joints, cartesian_path, check_segments, held_as_now, lift_path, other_hand,
                                    plan_path, reach_goal, riders, timed)
 from sim.types import BASE_JOINTS, WAIST_JOINTS
 
@@ -28,6 +29,7 @@ HAND_APPROACH = 0.06  # the last straight stretch down onto the person's palm
 LEVEL_TILT = math.radians(3.0)  # a loaded tray tilts no more than this on its way to the person
 WITHDRAW_M = 0.08  # the open hand backs off the handle it let go this far
 LEVEL_SPEED = 0.3  # ... and moves gently (what stands on it is not held)
+LOOK_OFFERS = 24  # offer poses of a handover tried by a look-ahead from a candidate stance
 ROLLS = (math.pi / 2, -math.pi / 2, math.pi / 4, -math.pi / 4)  # turns about the offered part's axis (nothing to spill)
 
 
@@ -123,6 +125,36 @@ def offer_poses(msg: BehaviorMessage, ctx: Ctx, hand: str, baseline: bool = Fals
     return [(m, p) for _, m, p in cands]
 
 
+def offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, also: Sequence[Sequence[float]] = (), waist: bool = False,
+                   thorough: int = 2) -> bool:
+    """Some of the first offer poses of a handover (at the person's held-out hand, either hand) has an IK
+    solution for the hand holding the object as it holds it now (no path, no collision check); with
+    ``waist``, the waist may help (the handover's second try: a carried load may have left it bent); the
+    first ``thorough`` offer poses at each point are searched harder (more IK seeds)."""
+    held = held_as_now(ctx, nxt, hand)
+    variants = [nxt]
+    if nxt.goal_name == "person_reach":  # which of the person's hands takes it is chosen once the robot stands there
+        variants += [replace(nxt, goal_position=Pose6D(tuple(float(v) for v in arc[0])), person_reach=arc)
+                     for arc in nxt.person_arcs if arc]
+    shoulder = np.asarray(ctx.shoulder(hand))
+    variants.sort(key=lambda v: float(np.linalg.norm(np.asarray(v.goal_position.xyz) - shoulder)) if v.goal_position else 0.0)
+    for v in variants:
+        cands = offer_poses(replace(v, target_object=held), ctx, hand)
+        if isinstance(cands, str):
+            continue
+        # round the offer points (10 cm apart: the person's arm's sweep, not the small offsets at each point)
+        # taking their turns in order: the first turn at every point, then the second, ... -- in reach only
+        buckets: dict[tuple[float, ...], list[tuple[np.ndarray, np.ndarray]]] = {}
+        for m, p in cands:
+            if float(np.linalg.norm(p - shoulder)) <= ctx.reach(hand):
+                buckets.setdefault(tuple(np.round(np.asarray(p) / 0.1)), []).append((m, p))
+        picks = [b[i] for i in range(max((len(b) for b in buckets.values()), default=0)) for b in buckets.values() if i < len(b)]
+        for k, (m, p) in enumerate(picks[:LOOK_OFFERS]):
+            if ctx.ik(hand, p, quat_from_matrix(m), quick=k >= thorough, use_waist=waist) is not None:
+                return True
+    return False
+
+
 def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
     """Carry the held object to the person's hand (extended, or where it reaches when held out), turned as the
     affordance asks; a final ``handover`` step has the person take it and the hand(s) open."""
@@ -148,8 +180,16 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
         cands = [(m, p + np.array([0.0, 0.0, HAND_APPROACH])) for m, p in cands]
     if msg.robot_group.startswith("dual"):
         return _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps)
-    valid = rec.watch(ctx.validity(names, held=[held]))
-    got = reach_goal(ctx, rec, hand, cands, valid, names, q_up)
+    got: tuple | str = NO_IK
+    for waist in (False, True):  # the arm alone first; the waist helps when the carried load left it bent
+        if not waist and not baseline and not offer_in_reach(ctx, msg, hand):
+            continue  # no offer pose the arm alone reaches (the look-ahead's quick test): the waist must help
+        names = arm_joints(hand, waist)
+        start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
+        valid = rec.watch(ctx.validity(names, held=[held]))
+        got = reach_goal(ctx, rec, hand, cands, valid, names, start)
+        if not isinstance(got, str):
+            break
     if isinstance(got, str):
         return rec.fail(got, subject=held, hand=hand)
     steps.append(timed(ctx, names, got[1], slow=ARM_SPEED))

@@ -1,0 +1,130 @@
+"""The floor as the base sees it: the 2D map of footprints, the base's validity on it, doors' fronts.
+
+What the base can hit is read from the perceived boxes (everything standing on the floor), a
+door's leaf and its cabinet apart; the base is a rectangle and its arms at home another in front
+of it. Base moves and the look-aheads that draw stances for a later arm action share these.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable, Sequence
+
+import numpy as np
+
+from planner.motion.context import Ctx
+from planner.motion.geometry import yaw_of
+from planner.motion.message import BehaviorMessage, ObjectMsg
+from sim.types import BASE_JOINTS
+
+BASE_HALF = (0.25, 0.23)  # the base's footprint (half sizes, m) as the 2D map sees it
+BASE_CLEARANCE = 0.03
+BASE_HEIGHT = 0.35  # objects whose box starts above this pass over the base (things on tables)
+DOOR_CLOSED = math.radians(10.0)
+ARMS_CENTRE, ARMS_HALF = (0.33, -0.015), (0.12, 0.265)  # the arms at home, in the base frame (m)
+STANCE_REACH = (0.22, 0.45)  # drawn stances: the acting shoulder this far (horizontally) from where the next arm action works
+
+
+def closed_door_handle(tgt: ObjectMsg | None) -> tuple[np.ndarray, float] | None:
+    """The handle centre of ``tgt``'s closed door and the yaw of the door's outward normal, if it has one."""
+    if tgt is None or tgt.hinge is None or tgt.door_angle is None or tgt.door_angle > DOOR_CLOSED:
+        return None
+    h = tgt.affordance("door_handle")
+    if h is None:
+        return None
+    p = np.asarray(h.pose.xyz)
+    yaw = tgt.pose.rpy[2]
+    ax = np.array([math.cos(yaw), math.sin(yaw)])  # the object's x axis; the door is on one side of it
+    side = 1.0 if float(np.dot(p[:2] - np.asarray(tgt.pose.xyz[:2]), ax)) > 0 else -1.0
+    return p, yaw_of(side * ax)
+
+
+def front_of(o: ObjectMsg) -> np.ndarray | None:
+    """The outward normal (xy unit vector) of the side of ``o`` its door's hinge is on, if it has a door."""
+    if o.hinge is None:
+        return None
+    yaw = o.pose.rpy[2]
+    ax = np.array([math.cos(yaw), math.sin(yaw)])
+    return ax if float(np.dot(np.asarray(o.hinge[0][:2]) - np.asarray(o.pose.xyz[:2]), ax)) > 0 else -ax
+
+
+def split_door(o: ObjectMsg) -> list[tuple[float, float, float, float]]:
+    """An open door's cabinet and its door leaf as separate boxes (their union box would hide the opening).
+
+    The cabinet is the union box cut at the hinge's plane (exact for a cabinet square to the world
+    axes); the leaf is a row of small boxes from the hinge to just past the handle.
+    """
+    x0, y0, x1, y1 = o.box[0][0], o.box[0][1], o.box[1][0], o.box[1][1]
+    front, handle = front_of(o), o.affordance("door_handle")
+    if front is None or handle is None or o.door_angle is None or o.door_angle <= DOOR_CLOSED:
+        return [(x0, y0, x1, y1)]
+    h = np.asarray(o.hinge[0][:2])  # type: ignore[index]
+    cut = [x0, y0, x1, y1]
+    k = int(np.argmax(np.abs(front)))
+    if front[k] > 0:
+        cut[2 + k] = min(cut[2 + k], h[k] + 0.03)
+    else:
+        cut[k] = max(cut[k], h[k] - 0.03)
+    out = [tuple(cut)]
+    d = np.asarray(handle.pose.xyz[:2]) - h
+    length = float(np.linalg.norm(d)) + 0.06
+    u = d / max(float(np.linalg.norm(d)), 1e-9)
+    n = int(math.ceil(length / 0.05))
+    for i in range(n + 1):
+        p = h + u * (length * i / n)
+        out.append((p[0] - 0.03, p[1] - 0.03, p[0] + 0.03, p[1] + 0.03))
+    return out  # type: ignore[return-value]
+
+
+def footprints(msg: BehaviorMessage) -> tuple[list[tuple[float, float, float, float]], list[tuple[float, float, float, float]]]:
+    """The 2D map: xy boxes of everything the base could hit, and the door leaves the arms could hit."""
+    out, leaves = [], []
+    for o in (*msg.static_objects, *msg.dynamic_objects, *([msg.target_object] if msg.target_object else [])):
+        if o.box[0][2] < BASE_HEIGHT:
+            own = split_door(o)
+            leaves.extend(own[1:])
+            # a person's held-out arm passes over the base: the base map keeps the low parts (the
+            # arm motions' own collision checks see the arm)
+            out.append(o.footprint if o.footprint is not None and o.hinge is None else own[0])
+    return out, leaves
+
+
+def rect_hits_box(cx: float, cy: float, yaw: float, hx: float, hy: float, box: tuple[float, float, float, float]) -> bool:
+    """The rectangle (centre, yaw, half sizes) overlaps the axis-aligned box (separating axes)."""
+    x0, y0, x1, y1 = box
+    bhx, bhy = (x1 - x0) / 2, (y1 - y0) / 2
+    dx, dy = cx - (x0 + x1) / 2, cy - (y0 + y1) / 2
+    ca, sa = math.cos(yaw), math.sin(yaw)
+    if abs(dx) > hx * abs(ca) + hy * abs(sa) + bhx or abs(dy) > hx * abs(sa) + hy * abs(ca) + bhy:
+        return False  # separated along a world axis
+    if abs(dx * ca + dy * sa) > hx + bhx * abs(ca) + bhy * abs(sa):
+        return False  # ... or along the rectangle's own
+    return abs(-dx * sa + dy * ca) <= hy + bhx * abs(sa) + bhy * abs(ca)
+
+
+def base_validity(boxes: Sequence[tuple[float, float, float, float]], clearance: float = BASE_CLEARANCE,
+                  tall: Sequence[tuple[float, float, float, float]] = ()) -> Callable[[Sequence[float]], bool]:
+    """(x, y, yaw) -> the base rectangle, grown by ``clearance``, overlaps no box; nor do the robot's upper
+    body (over the base) and its arms (at home, reaching out in front of it) overlap a ``tall`` box (a door
+    leaf at their height)."""
+    hx, hy = BASE_HALF[0] + clearance, BASE_HALF[1] + clearance
+    (ox, oy), (ax, ay) = ARMS_CENTRE, ARMS_HALF
+
+    def valid(q: Sequence[float]) -> bool:
+        x, y, yaw = q[0], q[1], q[2]
+        if any(rect_hits_box(x, y, yaw, hx, hy, b) for b in boxes):
+            return False
+        if any(rect_hits_box(x, y, yaw, hx, hy, b) for b in tall):  # the torso and shoulders stand over the base
+            return False
+        c, s = math.cos(yaw), math.sin(yaw)
+        cx, cy = x + ox * c - oy * s, y + ox * s + oy * c
+        return not any(rect_hits_box(cx, cy, yaw, ax + clearance, ay + clearance, b) for b in tall)
+
+    return valid
+
+
+def in_base_frame(ctx: Ctx, p: Sequence[float]) -> tuple[float, float]:
+    """A world point's (x, y) in the base frame as the base stands now."""
+    bx, by, yaw = ctx.joint_positions(BASE_JOINTS)
+    dx, dy = p[0] - bx, p[1] - by
+    return (dx * math.cos(yaw) + dy * math.sin(yaw), -dx * math.sin(yaw) + dy * math.cos(yaw))
