@@ -8,6 +8,7 @@ a timeout) side by side in the same run.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import multiprocessing as mp
 import platform
@@ -18,7 +19,7 @@ import tomllib
 from pathlib import Path
 from typing import Any, Sequence
 
-from planner import pddl
+from planner import fast_downward as fdw, pddl
 from planner.kitchen_gen import kitchen
 from planner.task import plan
 
@@ -50,45 +51,24 @@ def external_plan(init: list[str], goal: list[str], facts: list[str], out: Path,
     return export_s + secs, length
 
 
-LAMA_FIRST = [  # Fast Downward's "lama-first" alias, spelled out for its search binary
-    "--evaluator", "hlm=lmcount(lm_rhw(reasonable_orders=true),transform=adapt_costs(one),pref=false)",
-    "--evaluator", "hff=ff(transform=adapt_costs(one))",
-    "--search", "lazy_greedy([hff,hlm],preferred=[hff,hlm],cost_type=one,reopen_closed=false)",
-]
-
-
 def fast_downward_plan(
-    fd: str, init: list[str], goal: list[str], facts: list[str], out: Path, timeout: float
-) -> tuple[float | None, int | None]:
-    """Seconds (export + translate + search, the paper's pipeline) and plan length of Fast Downward
-    lama-first on the lifted ADL export.
+    fd: str, init: list[str], goal: list[str], facts: list[str], out: Path, timeout: float,
+    options: Sequence[str] | None = None,
+) -> fdw.Outcome:
+    """Fast Downward lama-first on the lifted ADL export; seconds count export + translate + search
+    (the paper's pipeline), and only a run that ends in a plan has them.
 
-    :param fd: the ``downward`` search binary of a Fast Downward build; the translator is the
-        ``fast-downward-translate`` package (``python -m fast_downward.translate``)
+    :param fd: a Fast Downward build's driver (``fast-downward.py``) or its ``downward`` search
+        binary (then the translator is the ``fast-downward-translate`` package)
+    :param options: the search binary's lama-first options (``fdw.search_options``)
     """
-    import subprocess
-    import sys
-
     from planner.pddl_lifted import write_lifted
 
     t0 = time.perf_counter()
     d, p = write_lifted(out, init, goal, facts)
-    sas, plan_file = out / "output.sas", out / "sas_plan"
-    plan_file.unlink(missing_ok=True)
-    try:
-        subprocess.run([sys.executable, "-m", "fast_downward.translate", str(d), str(p), "--sas-file", str(sas)],
-                       cwd=out, capture_output=True, timeout=timeout, check=True)
-        left = max(0.1, timeout - (time.perf_counter() - t0))
-        with sas.open() as stdin:
-            subprocess.run([fd, *LAMA_FIRST], stdin=stdin, cwd=out, capture_output=True, timeout=left, check=False)
-    except subprocess.TimeoutExpired:
-        return None, None
-    except subprocess.CalledProcessError:
-        return time.perf_counter() - t0, None
-    secs = time.perf_counter() - t0
-    if not plan_file.is_file():
-        return secs, None
-    return secs, sum(1 for line in plan_file.read_text().splitlines() if line.startswith("("))
+    export_s = time.perf_counter() - t0
+    r = fdw.solve(fd, d, p, out, max(0.1, timeout - export_s), options)
+    return r if r.seconds is None else dataclasses.replace(r, seconds=r.seconds + export_s)
 
 
 def per_case(trials: int, rules: str | None) -> list[dict[str, Any]]:
@@ -114,9 +94,13 @@ def per_case(trials: int, rules: str | None) -> list[dict[str, Any]]:
 
 def scaling(
     trials: int, rules: str | None, timeout: float, sizes: Sequence[int] = SIZES, depths: Sequence[int] = DEPTHS,
-    fast_downward: str | None = None,
+    fast_downward_path: str | None = None,
 ) -> list[dict[str, Any]]:
     rows = []
+    fd_options = None
+    if fast_downward_path and not fdw.is_driver(fast_downward_path):
+        fd_options = fdw.search_options(fast_downward_path)
+        print(f"fast downward: {fast_downward_path} (search binary) takes lama-first as {' '.join(fd_options)}")
     out = Path(tempfile.mkdtemp(prefix="stamp_bench_pddl_"))
     for n in sizes:
         for d in depths:
@@ -131,14 +115,32 @@ def scaling(
                    "stamp_len": length, "external_len": ext_len,
                    "ratio": (statistics.median(times) / ext_s) if ext_s else None}
             line = ""
-            if fast_downward:
-                fd_s, fd_len = fast_downward_plan(fast_downward, list(p.init), list(p.goal), list(p.facts), out, timeout)
-                row.update({"fd_s": fd_s, "fd_len": fd_len})
-                line = f"   fast downward {fd_s:7.3f} s (len {fd_len})" if fd_s is not None else "   fast downward timeout"
+            if fast_downward_path:
+                fd = fast_downward_plan(fast_downward_path, list(p.init), list(p.goal), list(p.facts), out, timeout, fd_options)
+                row.update({"fd_s": fd.seconds, "fd_len": fd.length, "fd_status": fd.status, "fd_error": fd.error,
+                            "stamp_ahead": length is not None and (fd.status != "solved" or row["stamp_s"] < fd.seconds)})
+                line = (f"   fast downward {fd.seconds:7.3f} s (len {fd.length})" if fd.status == "solved"
+                        else f"   fast downward {fd.status.upper()}: {fd.error}")
             rows.append(row)
             ext = f"{ext_s:7.3f} s" if ext_s is not None else "timeout"
             print(f"{n:4} objects depth {d}: stamp {row['stamp_s']:7.3f} s (len {length})   pyperplan {ext} (len {ext_len}){line}")
     return rows
+
+
+def fd_summary(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Print whether stamp is ahead of Fast Downward at every size and depth; return the rows
+    where it is not (empty when it is ahead everywhere)."""
+    behind = [{"objects": r["objects"], "depth": r["depth"], "stamp_s": r["stamp_s"], "fd_s": r["fd_s"]}
+              for r in rows if not r["stamp_ahead"]]
+    failed = [r for r in rows if r["fd_status"] != "solved"]
+    if failed:
+        print(f"fast downward found no plan in {len(failed)} of {len(rows)} problems "
+              f"(first: {failed[0]['objects']} objects depth {failed[0]['depth']}: {failed[0]['fd_error']})")
+    if behind:
+        print("stamp behind fast downward at " + ", ".join(f"{b['objects']} objects depth {b['depth']}" for b in behind))
+    else:
+        print(f"stamp ahead of fast downward at every size ({len(rows) - len(failed)} problems solved by both)")
+    return behind
 
 
 def run_bench(
@@ -149,10 +151,13 @@ def run_bench(
 
     :param trials: runs per case (the scaling rows take the median of 3)
     :param timeout: seconds the external planner may take per problem
-    :param fast_downward: the ``downward`` search binary of a Fast Downward build: also run it
-        (lama-first on the lifted ADL export; satisficing, so its plans may be longer)
+    :param fast_downward: a Fast Downward build's driver (``fast-downward.py``) or its ``downward``
+        search binary: also run it (lama-first on the lifted ADL export; satisficing, so its plans
+        may be longer); a bad PATH is refused before anything runs
     """
-    result = {
+    if fast_downward and not fdw.is_driver(fast_downward):
+        fdw.search_options(fast_downward)
+    result: dict[str, Any] = {
         "kind": "planning",
         "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": mp.cpu_count()},
         "external": "pyperplan (gbf, hff) on the ground STRIPS export"
@@ -160,6 +165,8 @@ def run_bench(
         "per_case": per_case(trials, rules),
         "scaling": scaling(3, rules, timeout, sizes, depths, fast_downward),
     }
+    if fast_downward:
+        result["fd_behind_at"] = fd_summary(result["scaling"])
     if json_path:
         Path(json_path).parent.mkdir(parents=True, exist_ok=True)
         Path(json_path).write_text(json.dumps(result, indent=2))

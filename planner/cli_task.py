@@ -171,5 +171,5 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     b.add_argument("--json", metavar="PATH")
     b.add_argument("--external-timeout", type=float, default=10.0, metavar="S", help="seconds per problem for the external planner")
     b.add_argument("--fast-downward", metavar="PATH",
-                   help="the 'downward' search binary of a Fast Downward build: run lama-first too (needs fast-downward-translate)")
+                   help="a Fast Downward build's fast-downward.py driver (run with --alias lama-first) or its downward search binary (the lama-first syntax it accepts is detected; needs fast-downward-translate)")
     b.set_defaults(handler=_cmd_bench)
