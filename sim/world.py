@@ -469,7 +469,7 @@ class World:
         """Draw the scene with the software renderer; writes a PNG if ``path_png``; returns the RGB array."""
         return render.snapshot(self, path_png, camera, size)
 
-    def start_recording(self, every_s: float = 0.1, camera: render.Camera | None = None, size: tuple[int, int] = (320, 240)) -> None:
+    def start_recording(self, every_s: float = 0.2, camera: render.Camera | None = None, size: tuple[int, int] = (640, 480)) -> None:
         """Record a frame every ``every_s`` simulated seconds from now on."""
         self.recorder = render.Recorder(every_s, camera, size)
 
@@ -480,7 +480,7 @@ class World:
 
     def save_gif(self, path: str) -> None:
         """Write the recorded frames as an animated GIF."""
-        render.save_gif(self.frames, path, self.recorder.every_s if self.recorder else 0.1)
+        render.save_gif(self.frames, path, self.recorder.every_s if self.recorder else 0.2)
 
     def close(self) -> None:
         """Disconnect the physics client."""
