@@ -57,12 +57,18 @@ def transfer_metrics(world: Any, obj: str, person: str) -> dict[str, float]:
 
 
 def pour_metrics(world: Any, target: str) -> dict[str, float]:
-    """Fraction of each drink's particles inside ``target`` and spilled (the drink with the most in it)."""
+    """Fraction of each drink's particles inside ``target`` and spilled (the drink with the most in it).
+
+    ``spill_fraction`` is every particle in no container; of those, ``table_drop_fraction`` rest on
+    furniture (drops on the table) and ``off_table_spill_fraction`` went elsewhere (the floor, the robot).
+    """
     best: dict[str, float] = {}
     for drink in getattr(world, "particles", {}):
         frac = world.liquid_fraction(drink, target)
         if not best or frac > best["poured_fraction"]:
-            best = {"poured_fraction": frac, "spill_fraction": world.spill_fraction(drink)}
+            where = world.outside_fractions(drink)
+            best = {"poured_fraction": frac, "spill_fraction": world.spill_fraction(drink),
+                    "table_drop_fraction": where["on_furniture"], "off_table_spill_fraction": where["spilled_off"]}
     return best
 
 

@@ -52,6 +52,22 @@ def fill(c: Any, world: "World", spec: BodySpec, n: int) -> list[int]:
     return ids
 
 
+def allow_sleep(world: "World") -> None:
+    """Let the particles, and the movable containers they rest in or may be poured into, fall
+    asleep when at rest (Bullet deactivates an island whose bodies all stay below its velocity
+    thresholds for 2 s, and wakes it at the first contact with a moving body): a drink that
+    stands in its package costs no solver work.  The robot never sleeps, so a held container
+    and what is in it stay awake."""
+    c = world.client
+    ids = [pid for drink in world.particles.values() for pid in drink]
+    for b in world.bodies.values():
+        if b.spec.mass > 0 and any(a.kind == "contain" for a in b.spec.affordances):
+            ids.append(b.id)
+    for body in ids:
+        for link in range(-1, c.getNumJoints(body)):
+            c.changeDynamics(body, link, activationState=bullet.ACTIVATION_STATE_ENABLE_SLEEPING)
+
+
 def _layer(radius: float) -> list[tuple[float, float]]:
     """Grid points of one layer within ``radius``: the centred or the half-step-offset grid, whichever holds more."""
     best: list[tuple[float, float]] = []
@@ -95,6 +111,29 @@ def counts(world: "World", drink: str) -> dict[str, int]:
                 where = name
                 break
         out[where] = out.get(where, 0) + 1
+    return out
+
+
+def outside(world: "World", drink: str) -> dict[str, int]:
+    """Where the particles of ``drink`` that are in no container lie: ``on_furniture`` (drops
+    resting on a fixed body's top, e.g. the table, within 2 cm below to 5 cm above it) and
+    ``spilled_off`` (the rest: on the floor, on the robot, in the air)."""
+    c = world.client
+    tops = []
+    for b in world.bodies.values():
+        if b.spec.mass <= 0 and not any(p.side for p in b.spec.parts):  # furniture, not people
+            links = [c.getAABB(b.id, link) for link in range(-1, c.getNumJoints(b.id))]
+            tops.append(([min(a[0][i] for a in links) for i in range(3)], [max(a[1][i] for a in links) for i in range(3)]))
+    boxes = _boxes(world)
+    out = {"on_furniture": 0, "spilled_off": 0}
+    for pid in world.particles.get(drink, []):
+        pos = c.getBasePositionAndOrientation(pid)[0]
+        if any(all(abs(v) <= half[i] for i, v in enumerate(bullet.multiply(ip, iq, pos, (0, 0, 0, 1))[0]))
+               for _, (ip, iq), half in boxes):
+            continue
+        on = any(lo[0] <= pos[0] <= hi[0] and lo[1] <= pos[1] <= hi[1] and hi[2] - 0.02 <= pos[2] <= hi[2] + 0.05
+                 for lo, hi in tops)
+        out["on_furniture" if on else "spilled_off"] += 1
     return out
 
 

@@ -93,6 +93,8 @@ class World:
             if spec.liquid_particles > 0:
                 self.particles.setdefault(spec.liquid or spec.name, []).extend(
                     liquid.fill(self.client, self, spec, spec.liquid_particles))
+        if self.particles:
+            liquid.allow_sleep(self)
         self.grasps: dict[str, tuple[str, int]] = {}  # hand -> (object name, constraint id); "person:side" for people
         self.grasp_rel: dict[str, Pose7] = {}  # hand -> held object pose in the tool frame
         self.grasp_parent: dict[str, tuple[int, int]] = {}  # hand -> (body, link) holding it
@@ -464,6 +466,11 @@ class World:
     def spill_fraction(self, drink: str) -> float:
         """Fraction of a drink's particles in no container (spilled)."""
         return liquid.spilled(self, drink)
+
+    def outside_fractions(self, drink: str) -> dict[str, float]:
+        """Of a drink's particles in no container, the fractions (of all its particles) resting on
+        furniture (``on_furniture``: drops on the table) and elsewhere (``spilled_off``: floor, robot)."""
+        return {k: n / liquid._total(self, drink) for k, n in liquid.outside(self, drink).items()}
 
     def render(self, path_png: str | None = None, camera: render.Camera | None = None, size: tuple[int, int] = (640, 480)) -> Any:
         """Draw the scene with the software renderer; writes a PNG if ``path_png``; returns the RGB array."""
