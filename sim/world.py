@@ -93,6 +93,8 @@ class World:
             if spec.liquid_particles > 0:
                 self.particles.setdefault(spec.liquid or spec.name, []).extend(
                     liquid.fill(self.client, self, spec, spec.liquid_particles))
+        if self.particles:
+            liquid.allow_sleep(self)
         self.grasps: dict[str, tuple[str, int]] = {}  # hand -> (object name, constraint id); "person:side" for people
         self.grasp_rel: dict[str, Pose7] = {}  # hand -> held object pose in the tool frame
         self.grasp_parent: dict[str, tuple[int, int]] = {}  # hand -> (body, link) holding it
@@ -465,11 +467,16 @@ class World:
         """Fraction of a drink's particles in no container (spilled)."""
         return liquid.spilled(self, drink)
 
+    def outside_fractions(self, drink: str) -> dict[str, float]:
+        """Of a drink's particles in no container, the fractions (of all its particles) resting on
+        furniture (``on_furniture``: drops on the table) and elsewhere (``spilled_off``: floor, robot)."""
+        return {k: n / liquid._total(self, drink) for k, n in liquid.outside(self, drink).items()}
+
     def render(self, path_png: str | None = None, camera: render.Camera | None = None, size: tuple[int, int] = (640, 480)) -> Any:
         """Draw the scene with the software renderer; writes a PNG if ``path_png``; returns the RGB array."""
         return render.snapshot(self, path_png, camera, size)
 
-    def start_recording(self, every_s: float = 0.1, camera: render.Camera | None = None, size: tuple[int, int] = (320, 240)) -> None:
+    def start_recording(self, every_s: float = 0.2, camera: render.Camera | None = None, size: tuple[int, int] = (640, 480)) -> None:
         """Record a frame every ``every_s`` simulated seconds from now on."""
         self.recorder = render.Recorder(every_s, camera, size)
 
@@ -480,7 +487,7 @@ class World:
 
     def save_gif(self, path: str) -> None:
         """Write the recorded frames as an animated GIF."""
-        render.save_gif(self.frames, path, self.recorder.every_s if self.recorder else 0.1)
+        render.save_gif(self.frames, path, self.recorder.every_s if self.recorder else 0.2)
 
     def close(self) -> None:
         """Disconnect the physics client."""
