@@ -1,7 +1,7 @@
 """``stamp bench cases``: the paper's Table 2, ours beside the paper's.
 
-Each trial runs one case end to end in its own PyBullet client (one process per job) with seeded,
-randomized poses; the table gives success rates and mean/median module times, the targets of
+Each trial runs one case end to end in its own PyBullet client (on a local process or a Ray
+task, ``planner.bench_exec``) with seeded, randomized poses; the table gives success rates and mean/median module times, the targets of
 issue 7 are checked and printed, and the result is saved as JSON, Markdown, CSV and a PNG chart.
 """
 
@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import platform
 import statistics
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable, Sequence
 
+from planner.bench_exec import Shipped, Trial
+from planner.bench_run import BenchSpec, run_bench, write_json
 from reasoner.errors import StampError
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "tests" / "scenarios"
@@ -63,11 +63,13 @@ def machine() -> dict[str, Any]:
     return {"platform": platform.platform(), "python": platform.python_version(), "cpus": os.cpu_count()}
 
 
-def _trial(case: int, seed: int, randomize: float, kb: str | None, rules: str | None, spread: str = "default") -> dict[str, Any]:
+def _trial(case: int, seed: int, scenario: str, randomize: float, kb: str | None, rules: str | None,
+           spread: str = "default") -> dict[str, Any]:
+    """One seeded run of a case's scenario file (a task's outcome, module times, calls and metrics)."""
     from planner.runtime import RunOptions, run_command
-    from planner.scenario import find_case
+    from planner.scenario import load_scenario
 
-    sc = find_case(SCENARIOS, case)
+    sc = load_scenario(scenario)
     opts = RunOptions(scene=sc.scene, context=sc.context, seed=seed, kb=kb, rules=rules, randomize=randomize, spread=spread)
     try:
         out = run_command(sc.command, opts)
@@ -76,6 +78,30 @@ def _trial(case: int, seed: int, randomize: float, kb: str | None, rules: str | 
     return {"case": case, "seed": seed, "success": bool(out["success"]), "failure": out.get("failure"),
             "timings": out["timings"], "calls": out.get("calls", {}), "retries": out["retries"],
             "metrics": out.get("metrics", {})}
+
+
+def _raised(trial: Trial, reason: str) -> dict[str, Any]:
+    return {"case": trial.kwargs["case"], "seed": trial.kwargs["seed"], "success": False,
+            "failure": f"the trial raised {reason}", "timings": {}}
+
+
+def case_trials(args: argparse.Namespace, cases: Sequence[int]) -> list[Trial]:
+    """Seeds 0..trials-1 of each case, with the case's scenario file and the kb and rules folders to ship."""
+    from planner.scenario import find_case
+    from reasoner.paths import kb_dir, rules_dir
+
+    kb, rules = Shipped(str(kb_dir(args.kb))), Shipped(str(rules_dir(args.rules)))
+    files = {c: Shipped(str(find_case(SCENARIOS, c).path)) for c in cases}
+    return [Trial(f"case{c}/seed{s}", {"case": c, "seed": s, "scenario": files[c], "randomize": args.randomize,
+                                        "kb": kb, "rules": rules, "spread": args.spread})
+            for c in cases for s in range(args.trials)]
+
+
+def settings(args: argparse.Namespace) -> dict[str, Any]:
+    """What a trial's outcome depends on besides its case and seed (``--resume`` checks these)."""
+    return {"randomize": args.randomize, "spread": args.spread,
+            "kb": str(Path(args.kb).resolve()) if args.kb else None,
+            "rules": str(Path(args.rules).resolve()) if args.rules else None}
 
 
 def _summary(case: int, trials: list[dict[str, Any]]) -> dict[str, Any]:
@@ -169,38 +195,23 @@ def save_chart(rows: list[dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
-def bench_cases(args: argparse.Namespace) -> int:
-    cases = parse_cases(args.cases)
-    if args.trials < 1 or args.jobs < 1:
-        raise StampError("--trials and --jobs must be at least 1")
-    jobs = [(c, seed) for c in cases for seed in range(args.trials)]
-    results: dict[int, list[dict[str, Any]]] = {c: [] for c in cases}
-    t0 = time.perf_counter()
-    try:
-        from tqdm import tqdm
-    except ImportError:  # the progress bar is a nicety
-        tqdm = None
-    bar = tqdm(total=len(jobs), desc="trials", unit="run") if tqdm else None
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [pool.submit(_trial, c, s, args.randomize, args.kb, args.rules, args.spread) for c, s in jobs]
-        for fut in as_completed(futures):
-            r = fut.result()
-            results[r["case"]].append(r)
-            if bar:
-                bar.update(1)
-    if bar:
-        bar.close()
-    rows = [_summary(c, sorted(results[c], key=lambda t: t["seed"])) for c in cases]
-    wall = time.perf_counter() - t0
-    md = table_markdown(rows) + "\n" + per_call_markdown(rows)
-    print(md)
-    for line in target_lines(rows):
-        print(line)
-    together = sum(r["total_s"] for r in rows if r["total_s"] is not None)
-    print(f"the {len(rows)} case(s) one after the other (sum of the median totals): {together:.1f} s"
-          f"{f' (target for the eight: {TOGETHER_TARGET_S:g} s)' if len(rows) == 8 else ''}")
-    print(f"wall time {wall:.1f} s for {len(jobs)} trials with {args.jobs} job(s)")
-    out = Path(args.out)
+def _report(args: argparse.Namespace, cases: Sequence[int], t0: float) -> Callable[[list[dict[str, Any]]], dict[str, Any]]:
+    """The bench's JSON object from the finished trials (a case with none yet has no row)."""
+    from sim.types import SPREADS
+
+    def report(records: list[dict[str, Any]]) -> dict[str, Any]:
+        rows = [_summary(c, [r for r in records if r["case"] == c]) for c in cases if any(r["case"] == c for r in records)]
+        together = sum(r["total_s"] for r in rows if r["total_s"] is not None)
+        return {"kind": "cases", "machine": machine(), "trials": args.trials, "jobs": args.jobs, "randomize": args.randomize,
+                "spread": {"name": args.spread, **vars(SPREADS[args.spread])} if args.spread in SPREADS else args.spread,
+                "wall_s": time.perf_counter() - t0, "per_case": rows, "cases_together_s": together,
+                "targets": target_lines(rows),
+                "paper": {str(c): dict(zip(("success_rate",) + tuple(f"{m}_s" for m in MODULES), PAPER[c])) for c in cases}}
+
+    return report
+
+
+def _write_outputs(out: Path, rows: list[dict[str, Any]], md: str) -> None:
     out.mkdir(parents=True, exist_ok=True)
     (out / "table2.md").write_text(md)
     with (out / "table2.csv").open("w", newline="") as fh:
@@ -209,15 +220,33 @@ def bench_cases(args: argparse.Namespace) -> int:
         for r in rows:
             w.writerow([r["case"], r["trials"], r["success_rate"]] + [r[f"{m}_s"] for m in MODULES] + list(PAPER[r["case"]]))
     save_chart(rows, out / "table2.png")
+
+
+def bench_cases(args: argparse.Namespace) -> int:
     from sim.types import SPREADS
 
-    data = {"kind": "cases", "machine": machine(), "trials": args.trials, "jobs": args.jobs, "randomize": args.randomize,
-            "spread": {"name": args.spread, **vars(SPREADS[args.spread])} if args.spread in SPREADS else args.spread,
-            "wall_s": wall, "per_case": rows, "cases_together_s": together, "targets": target_lines(rows),
-            "paper": {str(c): dict(zip(("success_rate",) + tuple(f"{m}_s" for m in MODULES), PAPER[c])) for c in cases}}
-    (out / "table2.json").write_text(json.dumps(data, indent=2))
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(data, indent=2))
+    cases = parse_cases(args.cases)
+    if args.trials < 1 or args.jobs < 1:
+        raise StampError("--trials and --jobs must be at least 1")
+    if args.spread not in SPREADS:
+        raise StampError(f"--spread {args.spread!r}: the spreads are {', '.join(SPREADS)}")
+    out = Path(args.out)
+    json_paths = [out / "table2.json"] + [Path(p) for p in (args.json or args.resume,) if p]
+    t0 = time.perf_counter()
+    spec = BenchSpec("cases", settings(args), case_trials(args, cases), _trial, _raised, _report(args, cases, t0))
+    _, data = run_bench(args, spec, json_paths)
+    rows = data["per_case"]
+    md = table_markdown(rows) + "\n" + per_call_markdown(rows)
+    print(md)
+    for line in data["targets"]:
+        print(line)
+    print(f"the {len(rows)} case(s) one after the other (sum of the median totals): {data['cases_together_s']:.1f} s"
+          f"{f' (target for the eight: {TOGETHER_TARGET_S:g} s)' if len(rows) == 8 else ''}")
+    ran = len(spec.trials) - data["resumed"]
+    print(f"wall time {data['wall_s']:.1f} s for {ran} trial(s) on {data['executor']['name']} with {args.jobs} job(s)"
+          + (f" ({data['resumed']} resumed)" if data["resumed"] else ""))
+    _write_outputs(out, rows, md)
+    for p in json_paths:
+        write_json(p, data)
     print(f"wrote {out}/table2.md, table2.csv, table2.png, table2.json")
     return 0

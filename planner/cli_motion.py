@@ -3,30 +3,49 @@
 from __future__ import annotations
 
 import argparse
+import time
+from pathlib import Path
 from typing import Any
 
 from reasoner.errors import StampError
 
 
 def _cmd_bench_motion(args: argparse.Namespace) -> int:
+    from planner.bench_cases import parse_cases
+    from planner.bench_exec import Shipped, Trial
+    from planner.bench_run import BenchSpec, run_bench, write_json
     from planner.motion import bench_motion
+    from planner.scenario import find_case
+    from reasoner.paths import kb_dir, rules_dir
 
     if args.trials < 1:
         raise StampError("--trials must be at least 1")
-    from planner.bench_cases import parse_cases
-
     cases = parse_cases(args.cases) if args.cases else list(bench_motion.CASES)  # "1-8", "1,3,5"
-    data = bench_motion.bench(args.trials, cases)
+    kb, rules = Shipped(str(kb_dir(args.kb))), Shipped(str(rules_dir(args.rules)))
+    files = {c: Shipped(str(find_case(bench_motion.SCENARIOS, c).path)) for c in cases}
+    trials = [Trial(f"case{c}/seed{s}", {"case": c, "seed": s, "scenario": files[c], "kb": kb, "rules": rules})
+              for c in cases for s in range(args.trials)]
+    t0 = time.perf_counter()
+    settings = {"kb": str(Path(args.kb).resolve()) if args.kb else None,
+                "rules": str(Path(args.rules).resolve()) if args.rules else None}
+    spec = BenchSpec("motion", settings, trials, bench_motion.run_trial,
+                     lambda t, _reason: bench_motion.raised_record(t.kwargs["case"], t.kwargs["seed"]),
+                     lambda records: bench_motion.report(records, cases, time.perf_counter() - t0))
+    json_paths = [p for p in (args.json or args.resume,) if p]
+    _, data = run_bench(args, spec, json_paths)
     bench_motion.print_table(data)
-    if args.json:
-        bench_motion.write_json(data, args.json)
+    for p in json_paths:
+        write_json(p, data)
     return 0
 
 
 def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     """Add ``bench motion``."""
+    from planner.bench_exec import add_executor_args
+
     p = bench_sub.add_parser("motion", parents=[common], help="motion planning per case vs plain OMPL RRTConnect")
     p.add_argument("--trials", type=int, default=50)
     p.add_argument("--cases", default="", help="comma-separated case numbers (default: all covered)")
     p.add_argument("--json", metavar="PATH")
+    add_executor_args(p, jobs=1)
     p.set_defaults(handler=_cmd_bench_motion)

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any, Mapping
 
+from planner.bench_exec import add_executor_args
 from planner.scenario import check_expectations, load_scenario
 from reasoner.errors import StampError
 
@@ -142,7 +143,7 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     p = bench_sub.add_parser("cases", parents=[common], help="the paper's Table 2: success and module times per case")
     p.add_argument("--trials", type=int, default=50)
     p.add_argument("--cases", default="1-8", help="e.g. 1-8 or 1,3,5")
-    p.add_argument("--jobs", type=int, default=2)
+    add_executor_args(p, jobs=2)
     p.add_argument("--out", metavar="DIR", default="out/bench_cases")
     p.add_argument("--json", metavar="PATH")
     p.add_argument("--randomize", type=float, default=1.0, help="pose randomization scale of the trials")
@@ -152,6 +153,6 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
 
     p = bench_sub.add_parser("faults", parents=[common], help="success per injected fault kind")
     p.add_argument("--trials", type=int, default=50)
-    p.add_argument("--jobs", type=int, default=2)
+    add_executor_args(p, jobs=2)
     p.add_argument("--json", metavar="PATH")
     p.set_defaults(handler=_cmd_bench_faults)

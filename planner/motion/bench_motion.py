@@ -5,7 +5,8 @@ Each trial runs a paper case end to end through the system (its scenario file
 re-plans come from the ontology and the rules, as in ``stamp run``. At every GetMotion the same
 message in the same state is planned twice, by the behavior manager (straight line first, ordered
 candidates) and by the baseline (RRTConnect only, candidates as generated); the behavior
-manager's plan is the one executed. Reported per case: median/p90 of the summed motion planning
+manager's plan is the one executed. The trials run on the bench executor (``planner.bench_exec``:
+local processes or Ray) and are gathered by ``planner.bench_run``. Reported per case: median/p90 of the summed motion planning
 time, collision checks per second, the rate of successful planner queries and of whole runs.
 """
 
@@ -14,7 +15,6 @@ from __future__ import annotations
 import json
 import platform
 import statistics
-import time
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -31,14 +31,15 @@ def scene_spec(scene: str) -> Any:
     return SceneSpec.from_dict(scene_description(load_scene_graph(kb_dir(), scene), scene))
 
 
-def run_trial(case: int, seed: int, randomize: float = 1.0) -> dict[str, Any]:
+def run_trial(case: int, seed: int, randomize: float = 1.0, scenario: str | None = None,
+              kb: str | None = None, rules: str | None = None) -> dict[str, Any]:
     """One seeded run of a case: per side (stamp, baseline) planning time, checks, queries, success."""
     # the whole system drives the trial (a lazy import: the behavior manager does not need it)
     from planner.runtime import RunOptions, run_command
-    from planner.scenario import find_case
+    from planner.scenario import find_case, load_scenario
 
-    sc = find_case(SCENARIOS, case)
-    out = run_command(sc.command, RunOptions(scene=sc.scene, context=tuple(sc.context), seed=seed,
+    sc = load_scenario(scenario) if scenario else find_case(SCENARIOS, case)
+    out = run_command(sc.command, RunOptions(scene=sc.scene, context=tuple(sc.context), seed=seed, kb=kb, rules=rules,
                                              randomize=randomize, shadow_baseline=True))
     acc = {k: {"time": 0.0, "checks": 0, "check_time": 0.0, "queries": 0, "queries_ok": 0, "ok": True}
            for k in ("stamp", "baseline")}
@@ -53,17 +54,23 @@ def run_trial(case: int, seed: int, randomize: float = 1.0) -> dict[str, Any]:
             a["ok"] = a["ok"] and r["ok"]
     acc["stamp"]["ok"] = bool(out["success"])  # the run reached its goal (re-plans included)
     acc["stamp"]["primitives"] = len(out["motion_log"])
-    return acc
+    return {"case": case, "seed": seed, **acc}
+
+
+def raised_record(case: int, seed: int) -> dict[str, Any]:
+    """The record of a trial that raised: not a success, no time (left out of the medians)."""
+    side = {"time": None, "checks": 0, "check_time": 0.0, "queries": 0, "queries_ok": 0, "ok": False}
+    return {"case": case, "seed": seed, "stamp": dict(side), "baseline": dict(side)}
 
 
 def _summary(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    times = sorted(r["time"] for r in rows)
+    times = sorted(r["time"] for r in rows if r["time"] is not None)
     checks = sum(r["checks"] for r in rows)
     ctime = sum(r["check_time"] for r in rows)
     q = sum(r["queries"] for r in rows)
     return {
-        "median_s": statistics.median(times),
-        "p90_s": times[min(len(times) - 1, int(0.9 * len(times)))],
+        "median_s": statistics.median(times) if times else None,
+        "p90_s": times[min(len(times) - 1, int(0.9 * len(times)))] if times else None,
         "success_rate": sum(r["ok"] for r in rows) / len(rows),
         "checks_per_s": checks / ctime if ctime > 0 else 0.0,
         "planner_success_rate": (sum(r["queries_ok"] for r in rows) / q) if q else 1.0,
@@ -71,19 +78,22 @@ def _summary(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
-def bench(trials: int = 50, cases: Sequence[int] = tuple(CASES)) -> dict[str, Any]:
-    """Run the benchmark; returns DESIGN.md's JSON object for ``kind = motion``."""
+def report(records: Sequence[dict[str, Any]], cases: Sequence[int], wall_s: float) -> dict[str, Any]:
+    """DESIGN.md's JSON object for ``kind = motion`` from the per-trial records (a case with none has no row)."""
     per_case = []
-    t0 = time.perf_counter()
     for case in cases:
-        rows = [run_trial(case, seed) for seed in range(trials)]
-        s = _summary([r["stamp"] for r in rows])
-        b = _summary([r["baseline"] for r in rows])
-        per_case.append({"case": case, "trials": trials, **s, "baseline": b})
+        rows = [r for r in records if r["case"] == case]
+        if rows:
+            per_case.append({"case": case, "trials": len(rows), **_summary([r["stamp"] for r in rows]),
+                             "baseline": _summary([r["baseline"] for r in rows])})
     return {"kind": "motion", "machine": {"python": platform.python_version(), "platform": platform.platform(),
                                           "processor": platform.processor()},
-            "per_case": per_case, "wall_s": time.perf_counter() - t0,
+            "per_case": per_case, "wall_s": wall_s,
             "cases_not_covered": sorted(set(CASES) - set(cases))}
+
+
+def _s(v: float | None, width: int) -> str:
+    return f"{'-':>{width}}" if v is None else f"{v:>{width}.3f}"
 
 
 def print_table(data: dict[str, Any]) -> None:
@@ -91,8 +101,8 @@ def print_table(data: dict[str, Any]) -> None:
           f"{'base med s':>10} {'base ok':>7} {'base q ok':>9}")
     for r in data["per_case"]:
         b = r["baseline"]
-        print(f"{r['case']:>4} {r['trials']:>6} {r['median_s']:>9.3f} {r['p90_s']:>7.3f} {r['success_rate']:>5.0%} "
-              f"{r['checks_per_s']:>9.0f} {r['planner_success_rate']:>10.1%} | {b['median_s']:>10.3f} {b['success_rate']:>7.0%} "
+        print(f"{r['case']:>4} {r['trials']:>6} {_s(r['median_s'], 9)} {_s(r['p90_s'], 7)} {r['success_rate']:>5.0%} "
+              f"{r['checks_per_s']:>9.0f} {r['planner_success_rate']:>10.1%} | {_s(b['median_s'], 10)} {b['success_rate']:>7.0%} "
               f"{b['planner_success_rate']:>9.1%}")
     for line in target_lines(data):
         print(line)
@@ -107,7 +117,9 @@ def target_lines(data: dict[str, Any]) -> list[str]:
     out = []
     for r in data["per_case"]:
         misses = []
-        if r["median_s"] > MOTION_TARGET_S:
+        if r["median_s"] is None:
+            misses.append("no trial finished without raising")
+        elif r["median_s"] > MOTION_TARGET_S:
             misses.append(f"motion planning {r['median_s']:.2f} s > {MOTION_TARGET_S:g} s")
         if r["planner_success_rate"] < QUERY_TARGET:
             misses.append(f"planner queries {r['planner_success_rate']:.1%} < {QUERY_TARGET:.0%}")
