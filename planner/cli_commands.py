@@ -2,13 +2,14 @@
 
 Each phrasing of the corpus is parsed and reasoned over in its scene (the scene's percept
 fixture, no simulator) and its goal compared with the one the corpus gives, or its refusal with
-the error kind and message the corpus expects.  The same function backs the corpus test.
+the error kind and message the corpus expects.  The same function backs the corpus test.  In the
+bench each scene's phrasings are one trial (one knowledge manager), run on the bench executor
+(``planner.bench_exec``: local processes or Ray).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import re
 import statistics
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
+from planner.bench_exec import Shipped, Trial, add_executor_args
 from reasoner.errors import CommandError, GoalError, ScenarioError
 
 _REPO = Path(__file__).resolve().parent.parent
@@ -109,8 +111,8 @@ def check_phrasing(km: Any, ph: Phrasing, percepts: Sequence[str]) -> dict[str, 
             "ok": not problem, "problem": problem, "seconds": seconds}
 
 
-def run_corpus(phrasings: Sequence[Phrasing], kb: str | None = None, rules: str | None = None) -> dict[str, Any]:
-    """Every phrasing through a fresh knowledge manager: the bench's JSON object (``kind`` commands)."""
+def check_scene(phrasings: Sequence[Phrasing], kb: str | None = None, rules: str | None = None) -> list[dict[str, Any]]:
+    """Every phrasing through one fresh knowledge manager: a row each (see check_phrasing)."""
     from planner.cli_knowledge import fixture_percepts
     from reasoner.knowledge import KnowledgeManager
 
@@ -123,6 +125,11 @@ def run_corpus(phrasings: Sequence[Phrasing], kb: str | None = None, rules: str 
             km.scene(ph.scene)
             km.lexicon.prepare()
         rows.append(check_phrasing(km, ph, percepts[ph.scene]))
+    return rows
+
+
+def summarize(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """The bench's JSON object (``kind`` commands) from the rows of the phrasings."""
     passed = sum(r["ok"] for r in rows)
     refusals = [r for r in rows if r["expected"].split(":")[0] in _ERRORS]
     return {
@@ -135,23 +142,51 @@ def run_corpus(phrasings: Sequence[Phrasing], kb: str | None = None, rules: str 
         "refusals": len(refusals),
         "median_s": statistics.median(r["seconds"] for r in rows) if rows else 0.0,
         "misses": [r for r in rows if not r["ok"]],
-        "per_case": rows,
+        "per_case": list(rows),
     }
 
 
+def run_corpus(phrasings: Sequence[Phrasing], kb: str | None = None, rules: str | None = None) -> dict[str, Any]:
+    """Every phrasing through a fresh knowledge manager, here: the bench's JSON object."""
+    return summarize(check_scene(phrasings, kb, rules))
+
+
+def scene_trial(corpus: str, scene: str, kb: str | None, rules: str | None) -> dict[str, Any]:
+    """A trial of the bench: the corpus' phrasings of one scene (the corpus file read where the trial runs)."""
+    return {"scene": scene, "rows": check_scene([ph for ph in load_corpus(corpus) if ph.scene == scene], kb, rules)}
+
+
+def _raised(corpus: Sequence[Phrasing]) -> Any:
+    """The record of a scene's trial that raised: each of its phrasings a miss with the reason."""
+    def failed(trial: Trial, reason: str) -> dict[str, Any]:
+        scene = trial.kwargs["scene"]
+        return {"scene": scene, "rows": [{"text": ph.text, "scene": scene, "context": list(ph.context), "expected": ph.expected,
+                                          "got": f"the trial raised {reason}", "ok": False, "problem": "trial raised",
+                                          "seconds": 0.0} for ph in corpus if ph.scene == scene]}
+    return failed
+
+
 def _cmd_bench_commands(args: argparse.Namespace) -> int:
+    from planner.bench_run import BenchSpec, run_bench, write_json
+    from reasoner.paths import kb_dir, rules_dir
+
     corpus = load_corpus(args.corpus)
-    result = run_corpus(corpus, args.kb, args.rules)
-    result["corpus"] = str(args.corpus)
-    scenes = sorted({r["scene"] for r in result["per_case"]})
-    print(f"command corpus {args.corpus}: {result['phrasings']} phrasings ({result['refusals']} to refuse) in {', '.join(scenes)}")
+    scenes = list(dict.fromkeys(ph.scene for ph in corpus))  # in corpus order
+    shipped = {"corpus": Shipped(str(args.corpus)), "kb": Shipped(str(kb_dir(args.kb))), "rules": Shipped(str(rules_dir(args.rules)))}
+    trials = [Trial(f"scene:{s}", {"scene": s, **shipped}) for s in scenes]
+    settings = {"corpus": str(Path(args.corpus).resolve()), "kb": str(Path(args.kb).resolve()) if args.kb else None,
+                "rules": str(Path(args.rules).resolve()) if args.rules else None}
+    spec = BenchSpec("commands", settings, trials, scene_trial, _raised(corpus),
+                     lambda records: summarize([row for r in records for row in r["rows"]]) | {"corpus": str(args.corpus)})
+    json_paths = [p for p in (args.json or args.resume,) if p]
+    _, result = run_bench(args, spec, json_paths)
+    print(f"command corpus {args.corpus}: {result['phrasings']} phrasings ({result['refusals']} to refuse) in {', '.join(sorted(scenes))}")
     for m in result["misses"]:
         print(f"MISS [{m['scene']}] {m['text']!r}: {m['problem']}\n     expected {m['expected']}\n     got      {m['got']}")
     print(f"accuracy {result['accuracy'] * 100:.1f}% ({result['passed']}/{result['phrasings']}), "
           f"median {result['median_s'] * 1000:.1f} ms per phrasing (parse + reasoning)")
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+    for p in json_paths:
+        write_json(p, result)
     return 0 if not result["misses"] else 1
 
 
@@ -160,4 +195,5 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     b = bench_sub.add_parser("commands", parents=[common], help="the command corpus: accuracy of everyday phrasings")
     b.add_argument("--corpus", default=str(CORPUS), metavar="FILE", help="corpus file (default tests/commands/corpus.toml)")
     b.add_argument("--json", metavar="PATH")
+    add_executor_args(b, jobs=1)
     b.set_defaults(handler=_cmd_bench_commands)
