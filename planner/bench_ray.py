@@ -118,10 +118,11 @@ class RayExecutor:
         self._ray = ray = _import_ray()
         self.address = address
         self._owned = False
+        if address:
+            check_address(address)
         if ray.is_initialized():  # a Ray the caller started (a test, a notebook): used as it is
             pass
         elif address:
-            check_address(address)
             self._init(address=address)
         else:
             self._init(num_cpus=cpus)
