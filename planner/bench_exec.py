@@ -83,6 +83,7 @@ class LocalExecutor:
     def __init__(self, jobs: int) -> None:
         self.jobs = jobs
         self._pool = ProcessPoolExecutor(max_workers=jobs)
+        self._unfinished = False
 
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "jobs": self.jobs}
@@ -100,10 +101,19 @@ class LocalExecutor:
                         value, error = None, f"the worker process failed: {error_text(exc)}"
                     yield TrialResult(trial, value, error)
         finally:
+            self._unfinished = bool(pending)
             for fut in pending:
                 fut.cancel()
 
     def close(self) -> None:
+        """Shut the pool; after an interrupted map the running trials are stopped, not waited for."""
+        if self._unfinished:
+            terminate = getattr(self._pool, "terminate_workers", None)  # Python 3.14
+            if terminate is not None:
+                terminate()
+            else:  # earlier Pythons: a worker inside a native call (OMPL, clingo) would finish its trial first
+                for proc in list(getattr(self._pool, "_processes", {}).values()):
+                    proc.terminate()
         self._pool.shutdown(wait=False, cancel_futures=True)
 
 
