@@ -138,5 +138,5 @@ def add_executor_args(p: argparse.ArgumentParser, jobs: int) -> None:
                    help=f"local worker processes (default {jobs}); with --executor ray and no --address, the CPUs of the local Ray")
     p.add_argument("--executor", choices=EXECUTORS, default="local",
                    help="where the trials run: local processes (default) or Ray (pip install 'social-tamp[ray]')")
-    p.add_argument("--address", metavar="ADDR", help="the Ray cluster, e.g. 10.0.0.5:6379 or ray://head:10001 (default: a local Ray)")
+    p.add_argument("--address", metavar="ADDR", help="the Ray cluster's head, e.g. 10.0.0.5:6379 (default: a Ray started here)")
     p.add_argument("--resume", metavar="FILE", help="continue the bench of this partial JSON: its finished trials are kept, not re-run")

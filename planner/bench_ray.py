@@ -24,6 +24,7 @@ from reasoner.errors import StampError
 
 INSTALL_HINT = "pip install 'social-tamp[ray]'"
 CONNECT_TIMEOUT_S = 5.0
+WAIT_S = 0.5  # how often finished trials are collected
 
 
 @dataclass(frozen=True)
@@ -75,13 +76,13 @@ def unpack(bundle: Bundle, base: Path | None = None) -> str:
     root = (base or Path(tempfile.gettempdir()) / "stamp-ray-bundles") / bundle.digest
     target = root / bundle.name
     if not root.exists():
-        tmp = Path(tempfile.mkdtemp(prefix=f".{bundle.digest}-", dir=root.parent if root.parent.exists() else None))
+        root.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{bundle.digest}-", dir=root.parent))
         inner = tmp / bundle.name
         for rel, data in bundle.files.items():
             dest = inner / rel if bundle.is_dir else inner
             dest.parent.mkdir(parents=True, exist_ok=True)
             dest.write_bytes(data)
-        root.parent.mkdir(parents=True, exist_ok=True)
         try:
             os.rename(tmp, root)
         except OSError:  # another worker unpacked it first
@@ -158,8 +159,8 @@ class RayExecutor:
         tasks = {self._submit(fn, t, shipped): t for t in trials}
         pending = list(tasks)
         try:
-            while pending:
-                done, pending = ray.wait(pending, num_returns=1)
+            while pending:  # whatever finished within WAIT_S, so that a wait costs O(pending) only that often
+                done, pending = ray.wait(pending, num_returns=len(pending), timeout=WAIT_S)
                 for ref in done:
                     try:
                         value, error = ray.get(ref)

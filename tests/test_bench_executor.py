@@ -171,3 +171,22 @@ def test_an_unreachable_ray_address_is_a_clear_error(capsys: pytest.CaptureFixtu
     assert main(["bench", "commands", "--executor", "ray", "--address", f"127.0.0.1:{port}"]) == 2
     err = capsys.readouterr().err
     assert f"--address 127.0.0.1:{port}: no Ray cluster can be reached there" in err and "Traceback" not in err
+
+
+def test_shipped_files_arrive_whole_and_hidden_ones_stay(tmp_path: Path) -> None:
+    from planner.bench_ray import pack, unpack
+
+    kb = tmp_path / "kb"
+    (kb / "scenes").mkdir(parents=True)
+    (kb / "stamp.ttl").write_text("@prefix : <x#> .\n")
+    (kb / "scenes" / "s.ttl").write_bytes(b"\x00scene")
+    (kb / ".hidden").write_text("not sent")
+    bundle = pack(str(kb))
+    assert sorted(bundle.files) == ["scenes/s.ttl", "stamp.ttl"]
+    where = Path(unpack(bundle, tmp_path / "worker"))
+    assert where.name == "kb" and (where / "scenes" / "s.ttl").read_bytes() == b"\x00scene"
+    assert unpack(bundle, tmp_path / "worker") == str(where)  # unpacked once, then found
+    (kb / "stamp.ttl").write_text("@prefix : <y#> .\n")
+    assert pack(str(kb)).digest != bundle.digest  # other content, another folder on the worker
+    one = Path(unpack(pack(str(kb / "stamp.ttl")), tmp_path / "worker"))
+    assert one.name == "stamp.ttl" and one.read_text() == "@prefix : <y#> .\n"
