@@ -132,10 +132,10 @@ def run_bench(args: argparse.Namespace, spec: BenchSpec, json_paths: Sequence[st
     if not todo:
         return data(True)
     executor = make_executor(args)
-    info["executor"] = executor.describe()
     bar = _Progress(len(spec.trials), resumed)
     last = time.monotonic()
     try:
+        info["executor"] = executor.describe()
         for res in executor.map_trials(spec.fn, todo):
             done[res.trial.key] = _record(spec, res.trial, res.value, res.error)
             bar.step(res.error, res.trial.key)
