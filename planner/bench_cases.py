@@ -86,15 +86,16 @@ def _raised(trial: Trial, reason: str) -> dict[str, Any]:
 
 
 def case_trials(args: argparse.Namespace, cases: Sequence[int]) -> list[Trial]:
-    """Seeds 0..trials-1 of each case, with the case's scenario file and the kb and rules folders to ship."""
+    """Seeds 0..trials-1 of each case (seed-major), with the case's scenario file and the kb and rules folders to ship."""
     from planner.scenario import find_case
     from reasoner.paths import kb_dir, rules_dir
 
     kb, rules = Shipped(str(kb_dir(args.kb))), Shipped(str(rules_dir(args.rules)))
     files = {c: Shipped(str(find_case(SCENARIOS, c).path)) for c in cases}
+    # seed by seed, so that an interrupted bench has figures for every case
     return [Trial(f"case{c}/seed{s}", {"case": c, "seed": s, "scenario": files[c], "randomize": args.randomize,
                                         "kb": kb, "rules": rules, "spread": args.spread})
-            for c in cases for s in range(args.trials)]
+            for s in range(args.trials) for c in cases]
 
 
 def settings(args: argparse.Namespace) -> dict[str, Any]:

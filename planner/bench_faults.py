@@ -40,16 +40,16 @@ def fault_files() -> list[Path]:
 
 
 def fault_trials(args: argparse.Namespace, files: list[Path]) -> list[Trial]:
-    """Seeds 0..trials-1 of each fault file, each with the kb and rules folders it uses, to ship."""
+    """Seeds 0..trials-1 of each fault file (seed-major), each with the kb and rules folders it uses, to ship."""
     from reasoner.paths import kb_dir, rules_dir
 
-    trials = []
+    shipped = {}
     for f in files:
         sc = load_scenario(f)
-        kb, rules = Shipped(str(kb_dir(args.kb or sc.kb))), Shipped(str(rules_dir(args.rules or sc.rules)))
-        trials += [Trial(f"{f.name}/seed{s}", {"path": Shipped(str(f)), "seed": s, "kb": kb, "rules": rules})
-                   for s in range(args.trials)]
-    return trials
+        shipped[f] = {"path": Shipped(str(f)), "kb": Shipped(str(kb_dir(args.kb or sc.kb))),
+                      "rules": Shipped(str(rules_dir(args.rules or sc.rules)))}
+    # seed by seed, so that an interrupted bench has figures for every fault kind
+    return [Trial(f"{f.name}/seed{s}", {**shipped[f], "seed": s}) for s in range(args.trials) for f in files]
 
 
 def _report(args: argparse.Namespace, files: list[Path], t0: float) -> Callable[[list[dict[str, Any]]], dict[str, Any]]:
