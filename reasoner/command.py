@@ -12,6 +12,7 @@ Every word the robot understands is in the ontology (kb/stamp.ttl):
   ``stamp:UnsupportedWord`` ("instead", "twice": a change to the request the robot cannot carry out).
 
 This module collects them (:class:`Lexicon`); :mod:`reasoner.grammar` reads a command with them
+(``grammar.understand(lexicon, text)``, ``grammar.parse(lexicon, text)``)
 and :mod:`reasoner.words` supplies English word forms and near spellings.  No word list lives in
 Python.
 """
@@ -19,7 +20,6 @@ Python.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import rdflib
 from rdflib.namespace import RDF, RDFS
@@ -28,9 +28,6 @@ from reasoner import words
 from reasoner.facts import class_constant
 from reasoner.kb import SKOS, STAMP
 from reasoner.words import Phrase, tokenize
-
-if TYPE_CHECKING:
-    from reasoner.grammar import Understanding
 
 
 def _phrase(text: str) -> Phrase:
@@ -166,25 +163,6 @@ class Lexicon:
     def prepare(self) -> None:
         """Load the word-form dictionary now, so that the first command does not pay for it."""
         words.prepare()
-
-    def understand(self, text: str) -> "Understanding":
-        """Read a command: what is asked for, narrowed by adjectives and places, and the words left out.
-
-        :raises CommandError: see :meth:`parse`
-        """
-        from reasoner.grammar import understand
-
-        return understand(self, text)
-
-    def parse(self, text: str) -> list[str]:
-        """Turn a command into request facts (clingo text form): ``request/2`` per thing it names,
-        ``request_kind/2`` and ``request_place/3`` where an adjective or a place narrows it.
-
-        :raises CommandError: for an empty command, unknown words (with a "did you mean" and the
-            known words), a negated command, a place phrase without a known place, or a command
-            that names nothing to bring
-        """
-        return self.understand(text).facts()
 
 
 __all__ = ["Lexicon", "tokenize"]

@@ -25,14 +25,11 @@ the place class; several facts for one class and place are alternatives, e.g. "f
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 from reasoner import atoms, words
+from reasoner.command import Lexicon
 from reasoner.errors import CommandError
 from reasoner.words import tokenize
-
-if TYPE_CHECKING:
-    from reasoner.command import Lexicon
 
 # When one phrase has several meanings, the first kind here wins (a negation is never overlooked).
 _KINDS = ("negation", "unsupported", "thing", "adjective", "place", "verb", "conjunction", "function", "other")
@@ -75,7 +72,7 @@ class Understanding:
         return list(dict.fromkeys(out))
 
 
-def match(lx: "Lexicon", tokens: list[str]) -> list[Item]:
+def match(lx: Lexicon, tokens: list[str]) -> list[Item]:
     """Pass 1: the command's words as lexicon phrases (longest first), fillers and unknown words."""
     index = lx.entries()
     forms = [words.forms(t) for t in tokens]
@@ -106,7 +103,7 @@ def match(lx: "Lexicon", tokens: list[str]) -> list[Item]:
 class _Reader:
     """Pass 2: phrases -> the things wanted (see the module docstring)."""
 
-    def __init__(self, lx: "Lexicon", text: str) -> None:
+    def __init__(self, lx: Lexicon, text: str) -> None:
         self.lx, self.text = lx, text
         self.wanted: list[Wanted] = []
         self.verb: str | None = None
@@ -178,7 +175,7 @@ class _Reader:
         self.end_phrase()
 
 
-def understand(lx: "Lexicon", text: str) -> Understanding:
+def understand(lx: Lexicon, text: str) -> Understanding:
     """Read a command (see the module docstring).
 
     :raises CommandError: empty command, unknown words (with the nearest labels), a negation, a
@@ -222,3 +219,12 @@ def understand(lx: "Lexicon", text: str) -> Understanding:
         raise CommandError(f"{text!r} says no request; verbs the robot knows: {', '.join(sorted(' '.join(p) for p in lx.verbs))}")
     ignored = tuple(it.words for it in items if it.kind == "filler")
     return Understanding(text, kind, tuple(reader.wanted), ignored)
+
+
+def parse(lx: Lexicon, text: str) -> list[str]:
+    """Turn a command into request facts (clingo text form): ``request/2`` per thing it names,
+    ``request_kind/2`` and ``request_place/3`` where an adjective or a place narrows it.
+
+    :raises CommandError: see :func:`understand`
+    """
+    return understand(lx, text).facts()

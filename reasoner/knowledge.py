@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Iterable, Sequence
 
 import rdflib
 
-from reasoner import atoms
+from reasoner import atoms, grammar
 from reasoner.command import Lexicon
 from reasoner.errors import FactError, GoalError, KBError, QueryError, RuleError
 from reasoner.facts import Translation, translate
@@ -173,7 +173,7 @@ class KnowledgeManager:
         Adjectives and place phrases add ``request_kind/2`` and ``request_place/3`` facts
         (reasoner.grammar); every fact is input of the inference rules.
         """
-        return self.lexicon.parse(text)
+        return grammar.parse(self.lexicon, text)
 
     # -- inference --------------------------------------------------------------------------
     def _session(self, sk: SceneKnowledge, percepts: Sequence[str], extra: Iterable[str]) -> Session:
@@ -232,7 +232,7 @@ class KnowledgeManager:
         """
         load = self._ensure_loaded(scene, words=True)
         t0 = time.perf_counter()
-        understood = self.lexicon.understand(command)
+        understood = grammar.understand(self.lexicon, command)
         inf, unmet = self._infer(command, understood.facts(), scene, percepts, context, t0, load, understood.ignored)
         if not inf.goal:
             raise GoalError(self._why_no_goal(inf, unmet))

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from reasoner.command import Lexicon, tokenize
+from reasoner.grammar import parse
 from reasoner.errors import CommandError
 from reasoner.kb import parse_files
 from reasoner.paths import kb_dir
@@ -34,19 +35,19 @@ def lexicon() -> Lexicon:
     ],
 )
 def test_paraphrases(lexicon: Lexicon, text: str, expected: list[str]) -> None:
-    assert lexicon.parse(text) == expected
+    assert parse(lexicon, text) == expected
 
 
 def test_unknown_word_names_what_the_robot_knows(lexicon: Lexicon) -> None:
     with pytest.raises(CommandError, match=r"unknown word 'unicorn'.*knows: .*coffee.*cup.*give"):
-        lexicon.parse("Give me a unicorn")
+        parse(lexicon, "Give me a unicorn")
 
 
 def test_empty_and_meaningless_commands(lexicon: Lexicon) -> None:
     with pytest.raises(CommandError, match="empty command"):
-        lexicon.parse("  ?! ")
+        parse(lexicon, "  ?! ")
     with pytest.raises(CommandError, match="names nothing the robot can bring"):
-        lexicon.parse("give me please")
+        parse(lexicon, "give me please")
 
 
 def test_words_come_from_the_ontology(tmp_path: Path) -> None:
@@ -55,7 +56,7 @@ def test_words_come_from_the_ontology(tmp_path: Path) -> None:
     text = text.replace('rdfs:label "mug"@en ;', 'rdfs:label "mug"@en ; skos:altLabel "beaker"@en ;')
     (tmp_path / "stamp.ttl").write_text(text, encoding="utf-8")
     lx = Lexicon.from_graph(parse_files([tmp_path / "stamp.ttl"]))
-    assert lx.parse("Bring me the beaker") == ["request(give,mug)"]
+    assert parse(lx, "Bring me the beaker") == ["request(give,mug)"]
 
 
 def test_tokenize() -> None:

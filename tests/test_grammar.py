@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from reasoner.command import Lexicon
+from reasoner.grammar import parse, understand
 from reasoner.errors import CommandError, GoalError
 from reasoner.kb import parse_files
 from reasoner.knowledge import KnowledgeManager
@@ -49,11 +50,11 @@ def lexicon() -> Lexicon:
     ],
 )
 def test_phrases(lexicon: Lexicon, text: str, facts: list[str]) -> None:
-    assert lexicon.parse(text) == facts
+    assert parse(lexicon, text) == facts
 
 
 def test_adverbs_are_left_out_and_reported(lexicon: Lexicon) -> None:
-    u = lexicon.understand("Could you quickly pour me some coffee, possibly?")
+    u = understand(lexicon, "Could you quickly pour me some coffee, possibly?")
     assert u.facts() == ["request(give,coffee)"]
     assert u.ignored == ("quickly", "possibly")
 
@@ -79,7 +80,7 @@ def test_adverbs_are_left_out_and_reported(lexicon: Lexicon) -> None:
 )
 def test_refusals(lexicon: Lexicon, text: str, match: str) -> None:
     with pytest.raises(CommandError, match=match):
-        lexicon.parse(text)
+        parse(lexicon, text)
 
 
 def test_word_library_wrappers() -> None:
@@ -95,7 +96,7 @@ def test_new_adjective_and_preposition_need_no_python(tmp_path: Path) -> None:
     text = text.replace('skos:altLabel "in"@en,', 'skos:altLabel "within"@en, "in"@en,')
     (tmp_path / "stamp.ttl").write_text(text, encoding="utf-8")
     lx = Lexicon.from_graph(parse_files([tmp_path / "stamp.ttl"]))
-    assert lx.parse("a piping coffee within the fridge") == [
+    assert parse(lx, "a piping coffee within the fridge") == [
         "request(give,coffee)", "request_kind(coffee,hot_drink)", "request_place(coffee,locatedIn,refrigerator)"]
 
 
