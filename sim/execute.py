@@ -11,15 +11,13 @@ fails visibly; ``open_hand`` removes it.
 from __future__ import annotations
 
 import bisect
-from typing import TYPE_CHECKING
 
 from sim import bullet
 from sim.errors import SimError
+from sim.handle import SimWorld
 from sim.robot import FINGER_CLOSED, FINGER_OPEN
 from sim.types import FINGER_JOINTS, TOOL_LINKS, ExecResult, JointTrajectory
 
-if TYPE_CHECKING:
-    from sim.world import World
 
 ANGLE_TOL = 0.03  # rad: a revolute joint counts as arrived
 LINEAR_TOL = 0.01  # m: a prismatic joint (base, finger) counts as arrived
@@ -31,7 +29,7 @@ JAMMED_M = 0.005  # an opening finger still this far from open after its motion 
 TOUCH_M = 0.002  # a finger pad this close to an object touches it
 
 
-def follow(world: "World", traj: JointTrajectory) -> ExecResult:
+def follow(world: SimWorld, traj: JointTrajectory) -> ExecResult:
     """Drive the robot along ``traj``; ok if every joint ends within tolerance of the last waypoint."""
     robot = world.robot
     unknown = [n for n in traj.joint_names if n not in robot.limits]
@@ -70,7 +68,7 @@ def follow(world: "World", traj: JointTrajectory) -> ExecResult:
     return ExecResult(True, elapsed, "")
 
 
-def _off(world: "World", names: tuple[str, ...], target: tuple[float, ...]) -> list[tuple[str, float]]:
+def _off(world: SimWorld, names: tuple[str, ...], target: tuple[float, ...]) -> list[tuple[str, float]]:
     robot = world.robot
     now = robot.joint_positions(names)
     out = []
@@ -81,7 +79,7 @@ def _off(world: "World", names: tuple[str, ...], target: tuple[float, ...]) -> l
     return sorted(out, key=lambda e: -e[1])
 
 
-def _move_fingers(world: "World", hand: str, target: float, max_s: float) -> float:
+def _move_fingers(world: SimWorld, hand: str, target: float, max_s: float) -> float:
     """Drive both fingers toward ``target`` until they stop moving; returns the simulated time used."""
     robot = world.robot
     names = FINGER_JOINTS[hand]
@@ -103,7 +101,7 @@ def _move_fingers(world: "World", hand: str, target: float, max_s: float) -> flo
     return world.sim_time - start
 
 
-def touched(world: "World", hand: str) -> tuple[set[str], set[str]]:
+def touched(world: SimWorld, hand: str) -> tuple[set[str], set[str]]:
     """Scene objects each finger (f1, f2) of a hand touches now (within TOUCH_M of its pad).
 
     A small distance rather than the solver's contact points: those flicker from step to step
@@ -119,7 +117,7 @@ def touched(world: "World", hand: str) -> tuple[set[str], set[str]]:
     return out[0], out[1]
 
 
-def close_hand(world: "World", hand: str) -> ExecResult:
+def close_hand(world: SimWorld, hand: str) -> ExecResult:
     """Close a gripper; attach the object both fingers touch (if any)."""
     if world.held_by(hand):
         return ExecResult(True, 0.0, f"already holding {world.held_by(hand)}")
@@ -134,7 +132,7 @@ def close_hand(world: "World", hand: str) -> ExecResult:
     return ExecResult(True, used, "closed on nothing")
 
 
-def open_hand(world: "World", hand: str) -> ExecResult:
+def open_hand(world: SimWorld, hand: str) -> ExecResult:
     """Open a gripper fully; releases what it held."""
     release(world, hand)
     used = _move_fingers(world, hand, FINGER_OPEN, 1.0)
@@ -151,7 +149,7 @@ def open_hand(world: "World", hand: str) -> ExecResult:
     return ExecResult(True, used, "")
 
 
-def touched_link(world: "World", hand: str, obj: str) -> int:
+def touched_link(world: SimWorld, hand: str, obj: str) -> int:
     """The link of ``obj`` the hand's fingers touch (a door's, for its handle; -1 for a one-piece body)."""
     links: dict[int, int] = {}
     body = world.body_id(obj)
@@ -161,13 +159,13 @@ def touched_link(world: "World", hand: str, obj: str) -> int:
     return max(sorted(links), key=lambda k: links[k]) if links else -1
 
 
-def attach(world: "World", hand: str, obj: str, link: int = -1) -> None:
+def attach(world: SimWorld, hand: str, obj: str, link: int = -1) -> None:
     """Steady ``obj`` (its ``link``: a door by its handle) in the robot's ``hand`` with a fixed constraint
     at their current relative pose."""
     attach_to(world, hand, world.robot_id, world.robot.tool_link(hand), obj, link)
 
 
-def attach_to(world: "World", key: str, body: int, link: int, obj: str, obj_link: int = -1) -> None:
+def attach_to(world: SimWorld, key: str, body: int, link: int, obj: str, obj_link: int = -1) -> None:
     """Fix ``obj`` (or its link ``obj_link``) to ``link`` of ``body`` (a robot tool, a person's hand) where
     it is now; ``world.grasps[key]``."""
     c = world.client
@@ -190,7 +188,7 @@ def attach_to(world: "World", key: str, body: int, link: int, obj: str, obj_link
     world.grasp_link[key] = obj_link
 
 
-def release(world: "World", hand: str) -> None:
+def release(world: SimWorld, hand: str) -> None:
     """Remove a hand's grasp constraint (the object then rests on the fingers or falls)."""
     g = world.grasps.pop(hand, None)
     world.grasp_rel.pop(hand, None)
@@ -200,7 +198,7 @@ def release(world: "World", hand: str) -> None:
         world.client.removeConstraint(g[1])
 
 
-def carry_held(world: "World") -> None:
+def carry_held(world: SimWorld) -> None:
     """After teleporting joints, put each object the robot holds back at its pose relative to the hand."""
     for hand, (obj, _) in world.grasps.items():
         if hand not in TOOL_LINKS or world.grasp_link.get(hand, -1) != -1:

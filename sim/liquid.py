@@ -8,21 +8,20 @@ boxes (a particle is in a container when its centre lies inside that container's
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from sim import bullet
 from sim.errors import SimError
+from sim.handle import SimWorld
 from sim.types import BodySpec
 
-if TYPE_CHECKING:
-    from sim.world import World
 
 PARTICLE_RADIUS = 0.0065  # m
 PARTICLE_MASS = 0.002  # kg (a 13 mm drop of water weighs about 1 g; a little heavier settles faster)
 SPACING = 2.05 * PARTICLE_RADIUS
 
 
-def fill(c: Any, world: "World", spec: BodySpec, n: int) -> list[int]:
+def fill(c: Any, world: SimWorld, spec: BodySpec, n: int) -> list[int]:
     """Create ``n`` particles inside the contain box of ``spec``'s body; returns their body ids."""
     box = next((a for a in spec.affordances if a.kind == "contain"), None)
     if box is None:
@@ -52,7 +51,7 @@ def fill(c: Any, world: "World", spec: BodySpec, n: int) -> list[int]:
     return ids
 
 
-def allow_sleep(world: "World") -> None:
+def allow_sleep(world: SimWorld) -> None:
     """Let the particles, and the movable containers they rest in or may be poured into, fall
     asleep when at rest (Bullet deactivates an island whose bodies all stay below its velocity
     thresholds for 2 s, and wakes it at the first contact with a moving body): a drink that
@@ -86,7 +85,7 @@ def _colour(spec: BodySpec) -> tuple[float, float, float, float]:
     return tuple(rgba) if rgba else (0.45, 0.28, 0.12, 1.0)  # type: ignore[return-value]
 
 
-def _boxes(world: "World") -> list[tuple[str, tuple[tuple[float, ...], tuple[float, ...]], tuple[float, ...]]]:
+def _boxes(world: SimWorld) -> list[tuple[str, tuple[tuple[float, ...], tuple[float, ...]], tuple[float, ...]]]:
     """Every contain box now: (container, world -> box transform, half sizes), smallest first."""
     out = []
     for name, b in world.bodies.items():
@@ -98,7 +97,7 @@ def _boxes(world: "World") -> list[tuple[str, tuple[tuple[float, ...], tuple[flo
     return sorted(out, key=lambda e: e[2][0] * e[2][1] * e[2][2])  # smallest first: a carton in the fridge wins
 
 
-def counts(world: "World", drink: str) -> dict[str, int]:
+def counts(world: SimWorld, drink: str) -> dict[str, int]:
     """How many particles of ``drink`` are in each container (key ``spilled`` for the rest)."""
     boxes = _boxes(world)
     out: dict[str, int] = {}
@@ -114,7 +113,7 @@ def counts(world: "World", drink: str) -> dict[str, int]:
     return out
 
 
-def outside(world: "World", drink: str) -> dict[str, int]:
+def outside(world: SimWorld, drink: str) -> dict[str, int]:
     """Where the particles of ``drink`` that are in no container lie: ``on_furniture`` (drops
     resting on a fixed body's top, e.g. the table, within 2 cm below to 5 cm above it) and
     ``spilled_off`` (the rest: on the floor, on the robot, in the air)."""
@@ -137,24 +136,24 @@ def outside(world: "World", drink: str) -> dict[str, int]:
     return out
 
 
-def _total(world: "World", drink: str) -> int:
+def _total(world: SimWorld, drink: str) -> int:
     n = len(world.particles.get(drink, []))
     if n == 0:
         raise SimError(f"{drink} has no liquid particles in this scene (drinks with particles: {', '.join(world.particles) or 'none'})")
     return n
 
 
-def fraction_in(world: "World", drink: str, container: str) -> float:
+def fraction_in(world: SimWorld, drink: str, container: str) -> float:
     """Fraction of ``drink``'s particles inside ``container``'s contain box."""
     return counts(world, drink).get(container, 0) / _total(world, drink)
 
 
-def spilled(world: "World", drink: str) -> float:
+def spilled(world: SimWorld, drink: str) -> float:
     """Fraction of ``drink``'s particles in no container."""
     return counts(world, drink).get("spilled", 0) / _total(world, drink)
 
 
-def mean_height(world: "World", drink: str) -> float:
+def mean_height(world: SimWorld, drink: str) -> float:
     """Mean particle height (m): a cheap way to see a liquid settle or pour."""
     ids = world.particles.get(drink, [])
     return sum(world.client.getBasePositionAndOrientation(i)[0][2] for i in ids) / max(1, len(ids)) if ids else math.nan

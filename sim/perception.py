@@ -10,14 +10,13 @@ from __future__ import annotations
 
 import math
 import random
-from typing import TYPE_CHECKING, Any, Callable, Sequence
+from typing import Any, Callable, Sequence
 
 from sim import bullet, liquid
 from sim.execute import touched
+from sim.handle import SimWorld
 from sim.types import ARM_JOINTS, FINGER_JOINTS, TOOL_LINKS, AffordanceMsg, Fact, ObjectMsg, Percepts, Pose6D, Term, WorldView
 
-if TYPE_CHECKING:
-    from sim.world import World
 
 HANDS = ("left_hand", "right_hand")
 FOOTPRINT_HEIGHT = 0.35  # m: a link starting above this passes over the robot's base (a person's held-out arm)
@@ -45,7 +44,7 @@ def _box_bounds(centre: Sequence[float], orn: Sequence[float], size: Sequence[fl
     return lo, hi
 
 
-def perceive(world: "World", noise: float = 0.0, seed: int | None = None) -> Percepts:
+def perceive(world: SimWorld, noise: float = 0.0, seed: int | None = None) -> Percepts:
     """Percept facts of the world now; ``noise`` (m) is the std of position noise on object poses."""
     rng = random.Random(seed)
     c = world.client
@@ -104,7 +103,7 @@ def perceive(world: "World", noise: float = 0.0, seed: int | None = None) -> Per
     return Percepts(tuple(facts), world.sim_time)
 
 
-def _in_frames(world: "World", seen: dict[str, Any], add: Callable[..., None]) -> None:
+def _in_frames(world: SimWorld, seen: dict[str, Any], add: Callable[..., None]) -> None:
     """``lpos(O, C, X, Y, Z)``: where a movable object stands in the frame of a fixed container whose
     bounds hold its centre (a carton in the fridge, in the fridge's own axes)."""
     containers = [n for n, b in world.bodies.items() if b.spec.mass <= 0 and any(a.kind == "contain" for a in b.spec.affordances)]
@@ -121,7 +120,7 @@ def _in_frames(world: "World", seen: dict[str, Any], add: Callable[..., None]) -
                 add("lpos", o, c, *(mm(v) for v in local))
 
 
-def _person(world: "World", name: str, add: Callable[..., None]) -> None:
+def _person(world: SimWorld, name: str, add: Callable[..., None]) -> None:
     """person_hand / person_shoulder / person_reach facts of a body whose parts carry a side (a person's arms and hands)."""
     b = world.built(name)
     for part in b.spec.parts:
@@ -143,7 +142,7 @@ def _wrap(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
-def world_view(world: "World") -> WorldView:
+def world_view(world: SimWorld) -> WorldView:
     """Perception as plain data (world frame): object poses, boxes, affordances, hands, doors."""
     c = world.client
     objects: dict[str, ObjectMsg] = {}

@@ -15,14 +15,13 @@ from typing import Any, Iterator, Mapping, Sequence
 
 from sim import bullet
 from sim.collision import ValidityFn, make_validity_fn
-from sim.types import ARM_JOINTS, TOOL_LINKS, WAIST_JOINTS, HandGeometry
+from sim.types import ARM_JOINTS, TOOL_LINKS, WAIST_JOINTS, HandGeometry, Pose7
 
 IK_SPREAD = 2  # spread seed postures tried after the given seeds and the current pose
 IK_STALLED_M = 0.03  # an IK seed still this far from the target after three rounds, and not closing in, is given up
 WAIST_REACH_M = 0.15  # the waist adds about this much to an arm's reach
 
 Config = tuple[float, ...]
-Pose7 = tuple[tuple[float, ...], tuple[float, ...]]
 
 
 class PlanningScene:

@@ -10,14 +10,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
 from sim import bullet
-
-if TYPE_CHECKING:
-    from sim.world import World
+from sim.handle import SimWorld
 
 
 @dataclass(frozen=True)
@@ -35,7 +33,7 @@ CANDIDATE_YAWS = (125.0, 225.0, 35.0, 305.0)  # degrees: front-left first, then 
 MARGIN = 0.9  # the framed boxes fill at most this much of the picture's half-width and half-height
 
 
-def _matrices(world: "World", cam: Camera, aspect: float) -> tuple[Any, Any]:
+def _matrices(world: SimWorld, cam: Camera, aspect: float) -> tuple[Any, Any]:
     """View and projection as 4x4 row-major arrays (clip = proj @ view @ [x, y, z, 1])."""
     c = world.client
     view = np.asarray(c.computeViewMatrixFromYawPitchRoll(cam.target, cam.distance, cam.yaw, cam.pitch, 0.0, 2)).reshape(4, 4).T
@@ -55,7 +53,7 @@ def _corners(boxes: Sequence[tuple[Sequence[float], Sequence[float]]]) -> Any:
     return np.array([[x, y, z] for lo, hi in boxes for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
 
 
-def framed_boxes(world: "World") -> list[tuple[Sequence[float], Sequence[float]]]:
+def framed_boxes(world: SimWorld) -> list[tuple[Sequence[float], Sequence[float]]]:
     """The bounding boxes a clip must show: every link of the robot, the objects it can handle
     (bodies with mass) and the people (bodies with sided parts); furniture only as far as they reach."""
     c = world.client
@@ -66,7 +64,7 @@ def framed_boxes(world: "World") -> list[tuple[Sequence[float], Sequence[float]]
     return boxes
 
 
-def fit_distance(world: "World", cam: Camera, corners: Any, aspect: float = 4 / 3) -> float:
+def fit_distance(world: SimWorld, cam: Camera, corners: Any, aspect: float = 4 / 3) -> float:
     """The smallest distance from ``cam.target`` (along the camera's yaw and pitch) at which every
     corner lies within ``MARGIN`` of the picture (a doubling, then a bisection)."""
 
@@ -85,7 +83,7 @@ def fit_distance(world: "World", cam: Camera, corners: Any, aspect: float = 4 / 
     return hi
 
 
-def default_camera(world: "World") -> Camera:
+def default_camera(world: SimWorld) -> Camera:
     """A camera that frames the robot, the objects it can handle and the people, from the diagonal
     that hides the fewest scene bodies.
 
@@ -115,7 +113,7 @@ def default_camera(world: "World") -> Camera:
     return best
 
 
-def _segmentation(world: "World", cam: Camera, size: tuple[int, int]) -> Any:
+def _segmentation(world: SimWorld, cam: Camera, size: tuple[int, int]) -> Any:
     w, h = size
     view = world.client.computeViewMatrixFromYawPitchRoll(cam.target, cam.distance, cam.yaw, cam.pitch, 0.0, 2)
     proj = world.client.computeProjectionMatrixFOV(cam.fov, w / h, 0.05, 30.0)
@@ -123,7 +121,7 @@ def _segmentation(world: "World", cam: Camera, size: tuple[int, int]) -> Any:
     return np.reshape(np.asarray(seg, dtype=np.int64), (h, w)) & ((1 << 24) - 1)  # body id in the low 24 bits
 
 
-def snapshot(world: "World", path: str | None = None, camera: Camera | None = None, size: tuple[int, int] = (640, 480)) -> Any:
+def snapshot(world: SimWorld, path: str | None = None, camera: Camera | None = None, size: tuple[int, int] = (640, 480)) -> Any:
     """Render an RGB image (H x W x 3 uint8); write it to ``path`` as PNG when given."""
     cam = camera or default_camera(world)
     w, h = size
@@ -181,7 +179,7 @@ class Recorder:
         self._mats: tuple[Any, Any] | None = None
         self._floor: Any = None  # the picture of the floor alone
 
-    def tick(self, world: "World") -> None:
+    def tick(self, world: SimWorld) -> None:
         """Called after each physics step."""
         if world.sim_time < self._next:
             return
@@ -223,7 +221,7 @@ class Recorder:
         v0, v1 = max(0, int(math.floor(v.min())) - 2), min(h, int(math.ceil(v.max())) + 2)
         return (u0, v0, u1, v1) if u1 > u0 and v1 > v0 else None
 
-    def _render(self, world: "World", rect: tuple[int, int, int, int]) -> Any:
+    def _render(self, world: SimWorld, rect: tuple[int, int, int, int]) -> Any:
         """The pixels ``rect`` of the scene.  The floor, a flat and evenly lit box whose big
         triangles are most of the renderer's work, is drawn once (``_floor_layer``) and shows
         wherever the renderer, run without it, drew nothing -- the same pixels as with it."""
@@ -239,7 +237,7 @@ class Recorder:
         u0, v0, u1, v1 = rect
         return np.where((depth >= 1.0)[:, :, None], self._floor[v0:v1, u0:u1], rgb)
 
-    def _floor_layer(self, world: "World") -> Any:
+    def _floor_layer(self, world: SimWorld) -> Any:
         """The whole picture with the floor alone (every other visual hidden, then given back its colour)."""
         c = world.client
         hidden: list[tuple[int, int, int, Any]] = []
@@ -259,7 +257,7 @@ class Recorder:
             for body, link, k, rgba in hidden:
                 c.changeVisualShape(body, link, shapeIndex=k, rgbaColor=rgba)
 
-    def _draw(self, world: "World", rect: tuple[int, int, int, int]) -> tuple[Any, Any]:
+    def _draw(self, world: SimWorld, rect: tuple[int, int, int, int]) -> tuple[Any, Any]:
         """RGB and depth of the pixels ``rect`` as the world's visuals are now."""
         assert self._mats is not None
         view, proj = self._mats
@@ -278,7 +276,7 @@ def _moved(a: Box, b: Box) -> bool:
     return max(abs(x - y) for x, y in zip(a[0] + a[1], b[0] + b[1])) > MOVED_M
 
 
-def _link_boxes(world: "World") -> dict[tuple[int, int], Box]:
+def _link_boxes(world: SimWorld) -> dict[tuple[int, int], Box]:
     """Bounding box of every link of every body in the world now."""
     c = world.client
     out: dict[tuple[int, int], Box] = {}

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
 Vec3 = tuple[float, float, float]
+Pose7 = tuple[tuple[float, ...], tuple[float, ...]]  # position, quaternion (x, y, z, w)
 
 
 @dataclass(frozen=True)

@@ -37,12 +37,11 @@ from sim import bullet, execute, liquid, perception, render
 from sim.bodies import Built, build
 from sim.errors import SimError
 from sim.robot import Robot
-from sim.types import BodySpec, ExecResult, JointTrajectory, Percepts, SceneSpec, Spread
+from sim.types import BodySpec, ExecResult, JointTrajectory, Percepts, Pose7, SceneSpec, Spread
 
 TIME_STEP = 1.0 / 240.0
 SETTLE_S = 0.4  # physics run once after building so objects and particles come to rest
 HELD_OFF_CENTRE_M = 0.12  # a hand this far (horizontally) from an object's frame holds it by a part at its edge
-Pose7 = tuple[tuple[float, ...], tuple[float, ...]]
 
 
 def _is_person(spec: BodySpec) -> bool:
