@@ -23,26 +23,27 @@ DERIVE = "derive"
 _SAFE = re.compile(r"[^A-Za-z0-9_-]")
 
 
-def _ident(text: str) -> str:
+def ident(text: str) -> str:
+    """A name as a PDDL identifier (the exports' one spelling of constants and predicates)."""
     return _SAFE.sub("_", text).lower()
 
 
 def _lit(atom: str, negated: bool = False) -> str:
     name, args = split_atom(atom)
     pred = ("not_" if negated else "") + name
-    return "(" + " ".join([_ident(pred), *(_ident(a) for a in args)]) + ")"
+    return "(" + " ".join([ident(pred), *(ident(a) for a in args)]) + ")"
 
 
 def action_name(atom: str) -> str:
     """``hold_object(right_hand,obj_mug,obj_table)`` -> ``hold_object__right_hand__obj_mug__obj_table``."""
     name, args = split_atom(atom)
-    return "__".join([name, *(_ident(a) for a in args)])
+    return "__".join([name, *(ident(a) for a in args)])
 
 
 def _objects(lib: Library, atoms: Iterable[str]) -> list[str]:
     objs: set[str] = set()
     for a in atoms:
-        objs.update(_ident(x) for x in split_atom(a)[1])
+        objs.update(ident(x) for x in split_atom(a)[1])
     return sorted(objs)
 
 
@@ -60,9 +61,9 @@ def export(lib: Library, name: str = "stamp") -> tuple[str, str]:
     preds: dict[str, int] = {}
     for f in fluents:
         n, args = split_atom(f)
-        preds[_ident(n)] = len(args)
+        preds[ident(n)] = len(args)
         if f in negset:
-            preds[_ident("not_" + n)] = len(args)
+            preds[ident("not_" + n)] = len(args)
     consts = _objects(lib, fluents)
     out = [f"(define (domain {name})", "  (:requirements :strips :typing)", "  (:types thing)"]
     out.append("  (:constants " + " ".join(consts) + " - thing)")

@@ -20,7 +20,7 @@ import clingo
 from clingo import ast
 
 from planner.actions import ACTIONS_FILE, PLANNING_FILE, load_schemas, rule_file, session
-from planner.pddl import _ident
+from planner.pddl import ident
 
 _KEYWORDS = {"and", "or", "not", "imply", "forall", "exists", "when", "="}
 
@@ -45,11 +45,11 @@ class _Rule:
                 return v
             return self.var.setdefault(t.name, "?" + t.name.lower())
         if t.ast_type == ast.ASTType.SymbolicTerm:
-            self.consts.add(_ident(str(t.symbol)))
-            return _ident(str(t.symbol))
+            self.consts.add(ident(str(t.symbol)))
+            return ident(str(t.symbol))
         if t.ast_type == ast.ASTType.Function and not t.arguments:
-            self.consts.add(_ident(t.name))
-            return _ident(t.name)
+            self.consts.add(ident(t.name))
+            return ident(t.name)
         raise ValueError(f"{t.location.begin.filename}:{t.location.begin.line}: {t}: not a PDDL term")
 
     def atom(self, t: ast.AST, read: bool, local: list[str] | None = None, prefix: str = "") -> str:
@@ -61,9 +61,9 @@ class _Rule:
         if t.ast_type != ast.ASTType.Function:
             raise ValueError(f"{t}: not a PDDL atom")
         name = prefix + t.name
-        if read and not prefix and _ident(name) in self.derived_names:
+        if read and not prefix and ident(name) in self.derived_names:
             name = "d_" + name
-        return "(" + " ".join([_ident(name), *(self.term(a, local) for a in t.arguments)]) + ")"
+        return "(" + " ".join([ident(name), *(self.term(a, local) for a in t.arguments)]) + ")"
 
     def literal(self, lit: ast.AST) -> str | None:
         a = lit.atom
@@ -122,7 +122,7 @@ def _bindings(
         for tup in init_facts.get(g.name, []):
             if len(tup) != len(g.arguments):
                 continue
-            binding = {g.arguments[i].name: _ident(tup[i]) for i in free}
+            binding = {g.arguments[i].name: ident(tup[i]) for i in free}
             key = tuple(sorted(binding.items()))
             if key not in seen:
                 seen.add(key)
@@ -151,7 +151,7 @@ def lifted_domain(
     for a in init:
         sym = clingo.parse_term(a)
         init_facts.setdefault(sym.name, []).append(tuple(str(x) for x in sym.arguments))
-    derived_names = {_ident(s.head.atom.symbol.arguments[0].name) for s in rules_ if s.head.atom.symbol.name == "derived"}
+    derived_names = {ident(s.head.atom.symbol.arguments[0].name) for s in rules_ if s.head.atom.symbol.name == "derived"}
     statics: set[str] = set()
     acts = {n: {"params": [], "app": [], "pre": [], "eff": []} for n, sc in schemas.items() if sc.plannable}
     axioms = [f"(:derived (d_{d} ?a ?b) ({d} ?a ?b))" for d in sorted(derived_names)]
@@ -201,7 +201,7 @@ def lifted_domain(
             inner = _conj(conds)
             free = [v for v in _vars(inner) if v not in args and not v.startswith("?u")]
             body_text = f"(exists ({' '.join(free)}) {inner})" if free else inner
-            axioms.append(f"(:derived (d_{_ident(head.arguments[0].name)} {' '.join(args)}) {body_text})")
+            axioms.append(f"(:derived (d_{ident(head.arguments[0].name)} {' '.join(args)}) {body_text})")
         statics |= r.statics
         consts |= r.consts
     lines = []
@@ -226,7 +226,7 @@ def lifted_domain(
 def _fact(sym: clingo.Symbol, prefix: str = "") -> str:
     if sym.name == "init" and len(sym.arguments) == 1:
         return _fact(sym.arguments[0], "init_")
-    return "(" + " ".join([_ident(prefix + sym.name), *(_ident(str(a)) for a in sym.arguments)]) + ")"
+    return "(" + " ".join([ident(prefix + sym.name), *(ident(str(a)) for a in sym.arguments)]) + ")"
 
 
 def lifted_problem(
@@ -257,7 +257,7 @@ def lifted_problem(
     goals = []
     for g in goal:
         sym = clingo.parse_term(g)
-        goals.append(_fact(clingo.Function(("d_" if _ident(sym.name) in derived_names else "") + sym.name, sym.arguments)))
+        goals.append(_fact(clingo.Function(("d_" if ident(sym.name) in derived_names else "") + sym.name, sym.arguments)))
     return "\n".join([
         f"(define (problem {name}-problem) (:domain {name})",
         "  (:objects " + " ".join(objects) + ")",
