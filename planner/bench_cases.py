@@ -17,9 +17,10 @@ from typing import Any, Callable, Iterable, Sequence
 
 from planner.bench_exec import Shipped, Trial
 from planner.bench_run import BenchSpec, run_bench, write_json
+from planner.data import scenarios_dir
 from reasoner.errors import StampError
 
-SCENARIOS = Path(__file__).resolve().parent.parent / "tests" / "scenarios"
+SCENARIOS = scenarios_dir()
 
 # The paper's Table 2 (CoppeliaSim, 50 trials each): success, reasoning, task plan, motion plan,
 # robot movement, total (seconds).

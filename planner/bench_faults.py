@@ -16,13 +16,11 @@ from typing import Any, Callable
 from planner.bench_cases import SCENARIOS, machine
 from planner.bench_exec import Shipped, Trial
 from planner.bench_run import BenchSpec, run_bench, write_json
-from planner.scenario import load_scenario
+from planner.scenario import load_scenario, run_scenario_file
 from reasoner.errors import StampError
 
 
 def _trial(path: str, seed: int, kb: str | None, rules: str | None) -> dict[str, Any]:
-    from planner.cli_run import run_scenario_file
-
     res = run_scenario_file(path, seed, kb=kb, rules=rules)
     run = res["runs"][0]
     out = run["outcome"]

@@ -23,7 +23,6 @@ from planner import fast_downward as fdw, pddl
 from planner.kitchen_gen import kitchen
 from planner.task import plan
 
-_REPO = Path(__file__).resolve().parent.parent
 SIZES = (10, 50, 100, 200)
 DEPTHS = (0, 1, 2, 3, 4, 5)
 
@@ -72,15 +71,16 @@ def fast_downward_plan(
 
 
 def per_case(trials: int, rules: str | None) -> list[dict[str, Any]]:
-    from planner.cli_task import _planning_inputs, fixture_percepts
+    from planner.data import fixture_percepts, scenarios_dir
+    from planner.symbolic import planning_inputs
     from reasoner.knowledge import KnowledgeManager
 
     km = KnowledgeManager(None, rules)
     rows = []
-    for f in sorted((_REPO / "tests" / "scenarios").glob("case*.toml")):
+    for f in sorted(scenarios_dir().glob("case*.toml")):
         case = tomllib.loads(f.read_text())
         inf = km.infer(case["command"], case["scene"], fixture_percepts(case["scene"]), case.get("context", []))
-        init, goal, facts = _planning_inputs(inf)
+        init, goal, facts = planning_inputs(inf)
         times, length, status = [], 0, ""
         for _ in range(trials):
             r = plan(init, goal, facts, rules)

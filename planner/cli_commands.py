@@ -1,4 +1,4 @@
-"""``stamp bench commands``: the command corpus (``tests/commands/corpus.toml``) through the knowledge manager.
+"""``stamp bench commands``: the command corpus (``tests/commands/corpus.toml``, shipped as package data: planner/data.py) through the knowledge manager.
 
 Each phrasing of the corpus is parsed and reasoned over in its scene (the scene's percept
 fixture, no simulator) and its goal compared with the one the corpus gives, or its refusal with
@@ -20,10 +20,10 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from planner.bench_exec import Shipped, Trial, add_executor_args
+from planner.data import command_corpus
 from reasoner.errors import CommandError, GoalError, ScenarioError
 
-_REPO = Path(__file__).resolve().parent.parent
-CORPUS = _REPO / "tests" / "commands" / "corpus.toml"
+CORPUS = command_corpus()
 _GROUP_KEYS = {"scene", "context", "phrasings", "goal", "requests", "error", "match"}
 _ERRORS = {"CommandError": CommandError, "GoalError": GoalError}
 
@@ -113,7 +113,7 @@ def check_phrasing(km: Any, ph: Phrasing, percepts: Sequence[str]) -> dict[str, 
 
 def check_scene(phrasings: Sequence[Phrasing], kb: str | None = None, rules: str | None = None) -> list[dict[str, Any]]:
     """Every phrasing through one fresh knowledge manager: a row each (see check_phrasing)."""
-    from planner.cli_knowledge import fixture_percepts
+    from planner.data import fixture_percepts_or_none as fixture_percepts
     from reasoner.knowledge import KnowledgeManager
 
     km = KnowledgeManager(kb, rules)
@@ -193,7 +193,7 @@ def _cmd_bench_commands(args: argparse.Namespace) -> int:
 def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     """Add ``bench commands``."""
     b = bench_sub.add_parser("commands", parents=[common], help="the command corpus: accuracy of everyday phrasings")
-    b.add_argument("--corpus", default=str(CORPUS), metavar="FILE", help="corpus file (default tests/commands/corpus.toml)")
+    b.add_argument("--corpus", default=str(CORPUS), metavar="FILE", help="corpus file (default: the shipped corpus)")
     b.add_argument("--json", metavar="PATH")
     add_executor_args(b, jobs=1)
     b.set_defaults(handler=_cmd_bench_commands)

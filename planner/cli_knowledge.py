@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
+from planner.data import fixture_percepts_or_none, scenarios_dir
 from reasoner.checks import check_kb, check_rules
 from reasoner.errors import ScenarioError, StampError
 from reasoner.kb import java_available
@@ -18,21 +19,13 @@ from reasoner.knowledge import KnowledgeManager, explain, read_facts
 from reasoner.paths import kb_dir, rules_dir
 from reasoner.query import ask, sparql
 
-_REPO = Path(__file__).resolve().parent.parent
-FIXTURES = _REPO / "tests" / "fixtures" / "percepts"
-CASES = _REPO / "tests" / "scenarios"
+CASES = scenarios_dir()
 
 PerceptSource = Callable[[str], Sequence[str]]
 
 
-def fixture_percepts(scene: str, folder: Path = FIXTURES) -> list[str]:
-    """Hand-written percepts of a scene (``tests/fixtures/percepts/<scene>.lp``); none if absent."""
-    path = folder / f"{scene}.lp"
-    return read_facts(path) if path.is_file() else []
-
-
 # Where percepts come from, by name (`--percepts-from`); the live simulator can register here.
-PERCEPT_SOURCES: dict[str, PerceptSource] = {"fixtures": fixture_percepts, "none": lambda _scene: []}
+PERCEPT_SOURCES: dict[str, PerceptSource] = {"fixtures": fixture_percepts_or_none, "none": lambda _scene: []}
 
 
 def _percepts(args: argparse.Namespace) -> PerceptSource:

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from planner.bench_exec import add_executor_args
-from planner.scenario import check_expectations, load_scenario
+from planner.scenario import load_scenario, run_scenario_file
 from reasoner.errors import StampError
 
 
@@ -55,27 +55,6 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(f"reason: {outcome['failure']}", file=sys.stderr)
         return 1
     return 0
-
-
-def run_scenario_file(path: str, seed: int | None = None, *, kb: str | None = None, rules: str | None = None) -> dict[str, Any]:
-    """Run one scenario file (one seed) and check it: ``{"name", "seed", "passed", "problems", "outcome"}``."""
-    from planner.runtime import RunOptions, plan_command, run_command
-
-    sc = load_scenario(path)
-    seeds = [seed] if seed is not None else list(sc.seeds)
-    results = []
-    for s in seeds:
-        options = RunOptions(scene=sc.scene, context=sc.context, seed=s, kb=kb or sc.kb, rules=rules or sc.rules,
-                             faults=dict(sc.faults), randomize=float(sc.options.get("randomize", 0.0)),
-                             spread=str(sc.options.get("spread", "default")),
-                             max_retries=int(sc.options.get("max_retries", 3)))
-        try:
-            outcome = plan_command(sc.command, options) if sc.layer == "symbolic" else run_command(sc.command, options)
-        except StampError as exc:
-            outcome = {"status": type(exc).__name__, "message": str(exc), "success": False}
-        problems = check_expectations(sc.expect, outcome)
-        results.append({"name": sc.name, "seed": s, "passed": not problems, "problems": problems, "outcome": outcome})
-    return {"name": sc.name, "passed": all(r["passed"] for r in results), "runs": results}
 
 
 def _cmd_scenario(args: argparse.Namespace) -> int:

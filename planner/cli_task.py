@@ -1,73 +1,23 @@
 """Subcommands ``stamp plan``, ``stamp pddl`` and ``stamp bench planning``.
 
-``plan`` runs the knowledge manager (states, goal, constraints) and the task planner, binds the
-constraints to the plan (GetConstraints) and decomposes it (DecodePlan).  The percepts come from
-a function (default: the scene's percept fixture), so the simulator can be plugged in later.
+``plan`` runs :func:`planner.symbolic.plan_command`: the knowledge manager (states, goal,
+constraints), the task planner, GetConstraints and DecodePlan, on the percepts of ``--percepts``
+(a file, the scene's fixture, or by default what the robot perceives in the built scene).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import time
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any
 
 from planner import pddl
-from planner.decompose import decompose
-from planner.task import Limits, TaskPlanner
+from planner.data import fixture_percepts
+from planner.symbolic import PerceptSource, plan_command, planning_inputs
+from planner.task import Limits
 from planner.types import PlanStatus
 from reasoner.errors import ScenarioError
-
-_REPO = Path(__file__).resolve().parent.parent
-PerceptSource = Callable[[str], Sequence[str]]
-
-
-def fixture_percepts(scene: str) -> list[str]:
-    """The hand-written percepts of a scene (``tests/fixtures/percepts/<scene>.lp``)."""
-    from reasoner.knowledge import read_facts
-
-    path = _REPO / "tests" / "fixtures" / "percepts" / f"{scene}.lp"
-    if not path.is_file():
-        raise ScenarioError(f"no percepts for scene {scene!r}: {path} is missing (run with the simulator)")
-    return read_facts(path)
-
-
-def _planning_inputs(inf: Any) -> tuple[list[str], list[str], list[str]]:
-    facts = [*inf.facts, *inf.suitable, *inf.context]
-    return list(inf.states), list(inf.goal), facts
-
-
-def plan_command(
-    command: str, scene: str, context: Sequence[str] = (), percepts: PerceptSource = fixture_percepts,
-    kb: str | None = None, rules: str | None = None, limits: Limits = Limits(),
-) -> dict[str, Any]:
-    """Reasoning + task planning + decomposition of one command; the DESIGN.md JSON object."""
-    from reasoner.knowledge import KnowledgeManager
-
-    km = KnowledgeManager(kb, rules)
-    t0 = time.perf_counter()
-    inf = km.infer(command, scene, percepts(scene), list(context))
-    t1 = time.perf_counter()
-    init, goal, facts = _planning_inputs(inf)
-    result = TaskPlanner(rules, limits).plan(init, goal, facts)
-    t2 = time.perf_counter()
-    out: dict[str, Any] = {
-        "command": command, "scene": scene, "context": list(inf.context), "requests": list(inf.requests),
-        "ignored": list(inf.ignored), "goal": list(inf.goal),
-        "states": list(inf.states), "constraints": list(inf.constraints), "status": result.status.value,
-        "messages": list(result.messages), "compound_plan": [], "primitive_plan": [],
-        "timings": {"knowledge_reasoning": inf.timings.get("knowledge_reasoning", t1 - t0), "task_planning": t2 - t1,
-                    "ontology_load": inf.timings.get("ontology_load_s", 0.0)},
-    }
-    if result.plan is not None and result.plan.steps:
-        compound = result.plan.as_strings()
-        bound = km.constraints_for_plan(inf, compound)
-        atoms = [*inf.constraints, *(f"bound({b.step + 1},{b.action},{b.key},{b.value})" for b in bound)]
-        out["compound_plan"] = compound
-        out["bound_constraints"] = [f"bound({b.step + 1},{b.action},{b.key},{b.value})" for b in bound]
-        out["primitive_plan"] = [p.as_dict() for p in decompose(result.plan, atoms, rules)]
-    return out
 
 
 def _print_plan(out: dict[str, Any]) -> None:
@@ -113,7 +63,7 @@ def _percept_source(args: argparse.Namespace) -> PerceptSource:
 def _cmd_plan(args: argparse.Namespace) -> int:
     limits = Limits(args.max_horizon, args.time_limit, args.memory_limit)
     out = plan_command(
-        args.text, args.scene, args.context or [], _percept_source(args), kb=args.kb, rules=args.rules, limits=limits
+        args.text, args.scene, args.context or [], percepts=_percept_source(args), kb=args.kb, rules=args.rules, limits=limits
     )
     _print_plan(out)
     if args.json:
@@ -127,7 +77,7 @@ def _cmd_pddl(args: argparse.Namespace) -> int:
 
     km = KnowledgeManager(args.kb, args.rules)
     inf = km.infer(args.text, args.scene, _percept_source(args)(args.scene), args.context or [])
-    init, goal, facts = _planning_inputs(inf)
+    init, goal, facts = planning_inputs(inf)
     if args.lifted:
         from planner.pddl_lifted import write_lifted
 

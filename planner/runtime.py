@@ -2,8 +2,9 @@
 
 ``run_command`` builds the simulated world of a scene from the knowledge base, connects the
 knowledge manager, the task planner and the behavior manager to the :class:`SystemManager`
-through small adapters, runs the command and returns DESIGN.md's JSON object. ``plan_command``
-does the symbolic half (reasoning + task plan) on live percepts of the built scene.
+through small adapters, runs the command and returns DESIGN.md's JSON object. ``live_percepts``
+are what the robot perceives in the freshly built scene (``stamp plan`` on the symbolic half,
+:func:`planner.symbolic.plan_command`).
 
 The knowledge manager is kept per (kb, rules) folder pair in the process, so a second command
 in the same process does not reload the ontology; each run builds its own PyBullet world.
@@ -26,6 +27,7 @@ from planner.system import (
     TaskPlanResult,
     Transition,
 )
+from planner.symbolic import decode_plan, get_constraints, planning_inputs
 from reasoner.errors import StampError
 
 _KM_CACHE: dict[tuple[str | None, str | None], Any] = {}
@@ -130,8 +132,7 @@ class KnowledgePort:
         return self.km.infer_states(self.scene, percepts, self.context).states
 
     def bind(self, beliefs: Beliefs, plan: TaskPlanResult) -> Sequence[str]:
-        bound = self.km.constraints_for_plan(beliefs.raw, list(plan.compound))
-        return [f"bound({b.step + 1},{b.action},{b.key},{b.value})" for b in bound]
+        return get_constraints(self.km, beliefs.raw, plan.compound)
 
 
 class PlannerPort:
@@ -152,16 +153,14 @@ class PlannerPort:
         inf = beliefs.raw
         t0 = time.perf_counter()
         # beliefs.feedback: what failed earlier in this command (failed/4), for the rules to avoid
-        res = self.planner.plan(list(inf.states), list(inf.goal), [*inf.facts, *inf.suitable, *inf.context, *beliefs.feedback])
+        res = self.planner.plan(*planning_inputs(inf, beliefs.feedback))
         dt = time.perf_counter() - t0
         if not res.solved or res.plan is None:
             return TaskPlanResult(False, (), dt, res.reason, res)
         return TaskPlanResult(True, tuple(res.plan.as_strings()), dt, "", res)
 
     def decode(self, beliefs: Beliefs, plan: TaskPlanResult, bound: Sequence[str]) -> Sequence[PrimitiveAction]:
-        from planner.decompose import decompose
-
-        steps = decompose(plan.raw.plan, [*beliefs.constraints, *bound], self.rules)
+        steps = decode_plan(plan.raw.plan, beliefs.constraints, bound, self.rules)
         return [
             PrimitiveAction(p.name, tuple(p.args), p.behavior, tuple(p.constraints),
                             pre=tuple(getattr(p, "pre", ())), pre_not=tuple(getattr(p, "npre", ())),
@@ -341,13 +340,3 @@ def live_percepts(options: RunOptions) -> list[str]:
         return [str(f) for f in world.perceive(noise=options.noise, seed=options.seed).facts]
     finally:
         world.close()
-
-
-def plan_command(command: str, options: RunOptions = RunOptions()) -> dict[str, Any]:
-    """Reasoning and task planning on live percepts (``stamp plan``), with a ``status`` key."""
-    from planner.cli_task import plan_command as plan_on
-
-    out = plan_on(command, options.scene, options.context, percepts=lambda scene: live_percepts(options),
-                  kb=options.kb, rules=options.rules)
-    out["status"] = "ok" if out["compound_plan"] or out.get("messages") == ["the goal holds already"] else out["status"]
-    return out

@@ -2,7 +2,7 @@
 
 ``load_scenario`` validates a file into a :class:`Scenario`; ``check_expectations`` compares the
 JSON-shaped outcome of a run or a plan against the file's ``[expect]`` table and returns the list of
-mismatches (empty = pass). The runner that produces outcomes lives in ``planner.cli_run``.
+mismatches (empty = pass); ``run_scenario_file`` runs a file (each seed) and checks it.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from reasoner.errors import ScenarioError
+from reasoner.errors import ScenarioError, StampError
 
 _KNOWN_KEYS = {"case", "description", "scene", "command", "context", "layer", "seeds", "expect", "faults", "options", "kb", "rules"}
 _EXPECT_KEYS = {
@@ -292,3 +292,35 @@ def check_expectations(expect: Mapping[str, Any], outcome: Mapping[str, Any]) ->
         if "min" in bound and value < float(bound["min"]):
             problems.append(f"metric {key} = {value:.4g} below its min {bound['min']}")
     return problems
+
+
+def _plan_live(command: str, options: Any) -> dict[str, Any]:
+    """A symbolic scenario: reasoning and task planning on live percepts of the built scene, with a ``status`` key."""
+    from planner.runtime import live_percepts
+    from planner.symbolic import plan_command
+
+    out = plan_command(command, options.scene, options.context, percepts=lambda _scene: live_percepts(options),
+                       kb=options.kb, rules=options.rules)
+    out["status"] = "ok" if out["compound_plan"] or out.get("messages") == ["the goal holds already"] else out["status"]
+    return out
+
+
+def run_scenario_file(path: str, seed: int | None = None, *, kb: str | None = None, rules: str | None = None) -> dict[str, Any]:
+    """Run one scenario file (one seed) and check it: ``{"name", "seed", "passed", "problems", "outcome"}``."""
+    from planner.runtime import RunOptions, run_command
+
+    sc = load_scenario(path)
+    seeds = [seed] if seed is not None else list(sc.seeds)
+    results = []
+    for s in seeds:
+        options = RunOptions(scene=sc.scene, context=sc.context, seed=s, kb=kb or sc.kb, rules=rules or sc.rules,
+                             faults=dict(sc.faults), randomize=float(sc.options.get("randomize", 0.0)),
+                             spread=str(sc.options.get("spread", "default")),
+                             max_retries=int(sc.options.get("max_retries", 3)))
+        try:
+            outcome = _plan_live(sc.command, options) if sc.layer == "symbolic" else run_command(sc.command, options)
+        except StampError as exc:
+            outcome = {"status": type(exc).__name__, "message": str(exc), "success": False}
+        problems = check_expectations(sc.expect, outcome)
+        results.append({"name": sc.name, "seed": s, "passed": not problems, "problems": problems, "outcome": outcome})
+    return {"name": sc.name, "passed": all(r["passed"] for r in results), "runs": results}

@@ -13,7 +13,8 @@ from pathlib import Path
 _REPO = Path(__file__).resolve().parent.parent
 
 
-def _packaged(name: str) -> Path | None:
+def packaged(name: str) -> Path | None:
+    """The folder of an installed data package (``stamp_data.kb``, ...), or None if it is not installed."""
     try:
         spec = importlib.util.find_spec(name)
     except ModuleNotFoundError:
@@ -30,7 +31,7 @@ def kb_dir(override: str | Path | None = None) -> Path:
     local = _REPO / "kb"
     if local.is_dir():
         return local
-    return _packaged("stamp_data.kb") or local
+    return packaged("stamp_data.kb") or local
 
 
 def rules_dir(override: str | Path | None = None) -> Path:
@@ -40,4 +41,4 @@ def rules_dir(override: str | Path | None = None) -> Path:
     local = _REPO / "rules"
     if local.is_dir():
         return local
-    return _packaged("stamp_data.rules") or local
+    return packaged("stamp_data.rules") or local

@@ -13,7 +13,7 @@ import pytest
 
 from planner.cli import main
 from planner.cli_commands import CORPUS, Phrasing, check_phrasing, load_corpus
-from planner.cli_knowledge import fixture_percepts
+from planner.data import fixture_percepts_or_none as fixture_percepts
 from reasoner.errors import ScenarioError
 from reasoner.knowledge import KnowledgeManager
 

@@ -12,7 +12,7 @@ import pytest
 
 from planner.cli import main
 from planner.cli_commands import load_corpus
-from planner.cli_knowledge import fixture_percepts
+from planner.data import fixture_percepts_or_none as fixture_percepts
 from reasoner.knowledge import KnowledgeManager
 from reasoner.shell import KnowledgeShell
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.cli_run import run_scenario_file
+from planner.scenario import run_scenario_file
 from planner.scenario import discover, load_scenario
 
 FILES = discover(Path(__file__).parent / "scenarios")

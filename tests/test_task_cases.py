@@ -9,7 +9,8 @@ import pytest
 from test_task import simulate
 
 from planner import pddl
-from planner.cli_task import _planning_inputs, fixture_percepts
+from planner.data import fixture_percepts
+from planner.symbolic import planning_inputs
 from planner.decompose import decompose
 from planner.task import plan
 from reasoner.knowledge import KnowledgeManager
@@ -35,7 +36,7 @@ def km() -> KnowledgeManager:
 def inputs(km: KnowledgeManager, path: Path) -> tuple[dict, object, tuple[list[str], list[str], list[str]]]:
     case = tomllib.loads(path.read_text())
     inf = km.infer(case["command"], case["scene"], fixture_percepts(case["scene"]), case.get("context", []))
-    return case, inf, _planning_inputs(inf)
+    return case, inf, planning_inputs(inf)
 
 
 @pytest.mark.parametrize("path", FILES, ids=[f.stem for f in FILES])

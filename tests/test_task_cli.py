@@ -10,7 +10,8 @@ from test_task import simulate
 
 from planner import pddl
 from planner.cli import main
-from planner.cli_task import _planning_inputs, fixture_percepts, plan_command
+from planner.data import fixture_percepts
+from planner.symbolic import plan_command, planning_inputs
 from reasoner.knowledge import KnowledgeManager
 
 SCEN = Path(__file__).resolve().parent / "scenarios"
@@ -67,8 +68,8 @@ def test_knowledge_manager_plans_validate() -> None:
     for n in (7, 8):
         c = case(n)
         inf = km.infer(c["command"], c["scene"], fixture_percepts(c["scene"]), c["context"])
-        init, goal, facts = _planning_inputs(inf)
-        d = plan_command(c["command"], c["scene"], c["context"])
+        init, goal, facts = planning_inputs(inf)
+        d = plan_command(c["command"], c["scene"], c["context"], percepts=fixture_percepts)
         simulate(init, goal, facts, d["compound_plan"])
 
 

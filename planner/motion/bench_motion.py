@@ -15,10 +15,11 @@ from __future__ import annotations
 import json
 import platform
 import statistics
-from pathlib import Path
 from typing import Any, Sequence
 
-SCENARIOS = Path(__file__).resolve().parents[2] / "tests" / "scenarios"
+from planner.data import scenarios_dir
+
+SCENARIOS = scenarios_dir()
 CASES = tuple(range(1, 9))  # the paper's cases, each with its scenario file
 
 
