@@ -3,7 +3,7 @@
 ``plan_command`` is ``stamp plan`` (and a symbolic scenario): the knowledge manager's states, goal
 and constraints for a command on given percepts, the task plan, the constraints bound to its steps
 (GetConstraints) and its primitive sequence (DecodePlan). The runtime's ports
-(:mod:`planner.runtime`) call the same three steps inside the state machine.
+(:mod:`planner.app.runtime`) call the same three steps inside the state machine.
 """
 
 from __future__ import annotations

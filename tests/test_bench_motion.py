@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from planner.cli import main
-from planner.motion.bench_motion import target_lines
+from planner.app.cli import main
+from planner.app.bench_motion import target_lines
 
 
 def test_one_case_through_the_cli(tmp_path: Path, capsys) -> None:

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from planner.cli import main
-from planner.scenario import load_scenario, scenario_paths
+from planner.app.cli import main
+from planner.app.scenario import load_scenario, scenario_paths
 from reasoner.errors import ScenarioError
 from reasoner.kb import disjoint_clashes, java_available, kb_files, parse_files
 from reasoner.knowledge import KnowledgeManager
@@ -48,7 +48,7 @@ def test_importing_the_simulator_prints_no_banner() -> None:
 
 @pytest.mark.sim
 def test_a_command_that_builds_the_scene_prints_no_banner() -> None:
-    res = subprocess.run([sys.executable, "-m", "planner.cli", "plan", "Could you pass me the mug?"],
+    res = subprocess.run([sys.executable, "-m", "planner.app.cli", "plan", "Could you pass me the mug?"],
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     assert "build time" not in res.stdout + res.stderr
@@ -156,7 +156,7 @@ def test_stamp_scenario_on_a_folder_with_a_readme(capsys: pytest.CaptureFixture[
 
 # -- a closed pipe -----------------------------------------------------------------------------
 def test_a_closed_pipe_is_no_error(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
-    import planner.cli_knowledge as ck
+    import planner.app.cli_knowledge as ck
 
     def closed(_args: object) -> int:
         raise BrokenPipeError(32, "Broken pipe")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.cli import main
+from planner.app.cli import main
 from reasoner.paths import kb_dir, rules_dir
 
 
@@ -106,7 +106,7 @@ def test_bad_sparql_gets_its_position(capsys: pytest.CaptureFixture[str]) -> Non
 
 
 def test_failure_then_success_in_the_same_process() -> None:
-    from planner.runtime import RunOptions, run_command
+    from planner.app.runtime import RunOptions, run_command
 
     bad = run_command("Give me a milk", RunOptions(scene="cup_table"))
     assert not bad["success"] and bad["status"] == "no_goal" and "milk" in bad["failure"]

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from planner.cli import main
-from planner.cli_commands import CORPUS, Phrasing, check_phrasing, load_corpus
-from planner.data import fixture_percepts_or_none as fixture_percepts
+from planner.app.cli import main
+from planner.app.cli_commands import CORPUS, Phrasing, check_phrasing, load_corpus
+from planner.app.data import fixture_percepts_or_none as fixture_percepts
 from reasoner.errors import ScenarioError
 from reasoner.knowledge import KnowledgeManager
 

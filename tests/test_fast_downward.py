@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from planner import fast_downward as fdw
-from planner.bench_planning import fd_summary, scaling
+from planner.app.bench_planning import fd_summary, scaling
 
 
 def _script(path: Path, body: str) -> str:

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from planner.scenario import load_scenario
+from planner.app.scenario import load_scenario
 from reasoner.errors import StampError
 from reasoner.knowledge import KnowledgeManager
 

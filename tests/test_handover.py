@@ -8,12 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from planner.motion.bench_motion import scene_spec
+from planner.app.bench_motion import scene_spec
 from planner.motion.manager import BehaviorManager
 from sim.perception import world_view
 from planner.motion.stand import HANDOVER_M
 from planner.motion.message import AffordanceMsg, ObjectMsg, Pose6D, WorldView, build_message, free_handle
-from planner.runtime import RunOptions, knowledge_manager, run_command
+from planner.app.runtime import RunOptions, knowledge_manager, run_command
 from sim.types import SceneSpec
 from sim.world import World
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from test_sim_world import spec
 
-from planner.metrics import pour_metrics
+from planner.app.metrics import pour_metrics
 from sim import liquid
 from sim.world import World
 

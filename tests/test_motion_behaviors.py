@@ -11,7 +11,7 @@ import pytest
 from planner.motion.manager import BehaviorManager
 from sim.perception import world_view
 from planner.motion.message import build_message
-from planner.motion.bench_motion import scene_spec
+from planner.app.bench_motion import scene_spec
 from sim.types import BASE_JOINTS, SceneSpec
 from sim.world import World
 

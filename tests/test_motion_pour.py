@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from planner.motion.bench_motion import scene_spec
+from planner.app.bench_motion import scene_spec
 from planner.motion.geometry import matrix_from_quat, matrix_from_rpy
 from planner.motion.manager import BehaviorManager
 from sim.perception import world_view

@@ -8,7 +8,7 @@ import pytest
 from test_task import CASES, problem
 
 from planner import pddl
-from planner.kitchen_gen import kitchen
+from planner.app.kitchen_gen import kitchen
 from planner.task import plan
 
 

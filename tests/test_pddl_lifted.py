@@ -12,7 +12,7 @@ import pytest
 from test_task import problem
 
 from planner.actions import ground_library
-from planner.kitchen_gen import kitchen
+from planner.app.kitchen_gen import kitchen
 from planner.pddl_lifted import lifted_domain, write_lifted
 
 needs_translator = pytest.mark.skipif(

@@ -113,7 +113,7 @@ def test_a_motion_failure_is_recorded_with_its_reason() -> None:
 
 
 def test_after_a_failed_command_the_next_command_in_the_same_process_succeeds() -> None:
-    from planner.runtime import RunOptions, run_command
+    from planner.app.runtime import RunOptions, run_command
 
     # the cup slips right after the grasp and no retry is allowed: the command fails mid-way
     failed: dict[str, Any] = run_command("Give me a cup", RunOptions(faults={"kind": "grasp_slip", "before": "approach_base"},

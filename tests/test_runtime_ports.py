@@ -10,7 +10,7 @@ from types import SimpleNamespace
 import pytest
 
 from planner.actions import predicate_names, rule_file
-from planner.runtime import KnowledgePort, PlannerPort
+from planner.app.runtime import KnowledgePort, PlannerPort
 from reasoner.errors import RuleError
 from reasoner.paths import rules_dir
 

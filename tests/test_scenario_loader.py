@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.scenario import check_expectations, load_scenario
+from planner.app.scenario import check_expectations, load_scenario
 from reasoner.errors import ScenarioError
 
 GOOD = """

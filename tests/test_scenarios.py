@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from planner.scenario import run_scenario_file
-from planner.scenario import discover, load_scenario
+from planner.app.scenario import run_scenario_file
+from planner.app.scenario import discover, load_scenario
 
 FILES = discover(Path(__file__).parent / "scenarios")
 

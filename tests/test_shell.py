@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.cli import main
+from planner.app.cli import main
 from reasoner.knowledge import KnowledgeManager, read_facts
 from reasoner.paths import rules_dir
 from reasoner.shell import KnowledgeShell

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from planner.actions import ground_library
-from planner.kitchen_gen import kitchen
+from planner.app.kitchen_gen import kitchen
 from planner.task import Limits, plan, split_problem
 from planner.types import PlanStatus
 from reasoner.knowledge import read_facts

@@ -9,7 +9,7 @@ import pytest
 from test_task import simulate
 
 from planner import pddl
-from planner.data import fixture_percepts
+from planner.app.data import fixture_percepts
 from planner.symbolic import planning_inputs
 from planner.decompose import decompose
 from planner.task import plan

@@ -9,8 +9,8 @@ from pathlib import Path
 from test_task import simulate
 
 from planner import pddl
-from planner.cli import main
-from planner.data import fixture_percepts
+from planner.app.cli import main
+from planner.app.data import fixture_percepts
 from planner.symbolic import plan_command, planning_inputs
 from reasoner.knowledge import KnowledgeManager
 

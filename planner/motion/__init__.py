@@ -5,5 +5,5 @@ Public entry points (imported from their modules so that ``import planner.motion
 - :func:`planner.motion.message.build_message` (primitive, args, constraints, WorldView) -> BehaviorMessage
 - :func:`sim.perception.world_view` (World) -> WorldView, the plain perception data a message needs
 - :class:`planner.motion.manager.BehaviorManager` ``.plan(msg) -> MotionResult`` and ``.execute(result) -> ExecResult``
-- :mod:`planner.motion.bench_motion` for ``stamp bench motion``
+- :mod:`planner.app.bench_motion` for ``stamp bench motion``
 """

@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from planner.data import fixture_percepts_or_none, scenarios_dir
+from planner.app.data import fixture_percepts_or_none, scenarios_dir
 from reasoner.checks import check_kb, check_rules
 from reasoner.errors import ScenarioError, StampError
 from reasoner.kb import java_available
@@ -163,7 +163,7 @@ def bench_reasoning(km: KnowledgeManager, cases: Sequence[Any], trials: int, per
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from planner.scenario import load_scenario
+    from planner.app.scenario import load_scenario
 
     files = sorted(Path(args.cases).glob("case*.toml"))
     if not files:

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from planner import fast_downward as fdw, pddl
-from planner.kitchen_gen import kitchen
+from planner.app.kitchen_gen import kitchen
 from planner.task import plan
 
 SIZES = (10, 50, 100, 200)
@@ -71,7 +71,7 @@ def fast_downward_plan(
 
 
 def per_case(trials: int, rules: str | None) -> list[dict[str, Any]]:
-    from planner.data import fixture_percepts, scenarios_dir
+    from planner.app.data import fixture_percepts, scenarios_dir
     from planner.symbolic import planning_inputs
     from reasoner.knowledge import KnowledgeManager
 

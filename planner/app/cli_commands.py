@@ -1,10 +1,10 @@
-"""``stamp bench commands``: the command corpus (``tests/commands/corpus.toml``, shipped as package data: planner/data.py) through the knowledge manager.
+"""``stamp bench commands``: the command corpus (``tests/commands/corpus.toml``, shipped as package data: planner/app/data.py) through the knowledge manager.
 
 Each phrasing of the corpus is parsed and reasoned over in its scene (the scene's percept
 fixture, no simulator) and its goal compared with the one the corpus gives, or its refusal with
 the error kind and message the corpus expects.  The same function backs the corpus test.  In the
 bench each scene's phrasings are one trial (one knowledge manager), run on the bench executor
-(``planner.bench_exec``: local processes or Ray).
+(``planner.app.bench_exec``: local processes or Ray).
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
-from planner.bench_exec import Shipped, Trial, add_executor_args
-from planner.data import command_corpus
+from planner.app.bench_exec import Shipped, Trial, add_executor_args
+from planner.app.data import command_corpus
 from reasoner.errors import CommandError, GoalError, ScenarioError
 
 CORPUS = command_corpus()
@@ -51,7 +51,7 @@ def _norm(atom: str) -> str:
 
 def load_corpus(path: str | Path = CORPUS) -> list[Phrasing]:
     """Read a corpus file (format in its header); a malformed one raises ScenarioError naming the group."""
-    from planner.scenario import toml_error
+    from planner.app.scenario import toml_error
 
     p = Path(path)
     try:
@@ -113,7 +113,7 @@ def check_phrasing(km: Any, ph: Phrasing, percepts: Sequence[str]) -> dict[str, 
 
 def check_scene(phrasings: Sequence[Phrasing], kb: str | None = None, rules: str | None = None) -> list[dict[str, Any]]:
     """Every phrasing through one fresh knowledge manager: a row each (see check_phrasing)."""
-    from planner.data import fixture_percepts_or_none as fixture_percepts
+    from planner.app.data import fixture_percepts_or_none as fixture_percepts
     from reasoner.knowledge import KnowledgeManager
 
     km = KnowledgeManager(kb, rules)
@@ -167,7 +167,7 @@ def _raised(corpus: Sequence[Phrasing]) -> Any:
 
 
 def _cmd_bench_commands(args: argparse.Namespace) -> int:
-    from planner.bench_run import BenchSpec, run_bench, write_json
+    from planner.app.bench_run import BenchSpec, run_bench, write_json
     from reasoner.paths import kb_dir, rules_dir
 
     corpus = load_corpus(args.corpus)

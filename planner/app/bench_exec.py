@@ -1,4 +1,4 @@
-"""Where a bench's trials run: local processes (the default) or a Ray cluster (``planner.bench_ray``).
+"""Where a bench's trials run: local processes (the default) or a Ray cluster (``planner.app.bench_ray``).
 
 A bench describes its trials as :class:`Trial` values (a key that names the trial in the JSON,
 keyword arguments for the trial function) and hands them with the function to an executor's
@@ -124,7 +124,7 @@ def make_executor(args: argparse.Namespace) -> Executor:
     if jobs < 1:
         raise StampError("--jobs must be at least 1")
     if name == "ray":
-        from planner.bench_ray import RayExecutor
+        from planner.app.bench_ray import RayExecutor
 
         return RayExecutor(getattr(args, "address", None), jobs)
     if getattr(args, "address", None):

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from planner.bench_exec import Trial, make_executor
+from planner.app.bench_exec import Trial, make_executor
 from reasoner.errors import StampError
 
 CHECKPOINT_S = 30.0  # a partial JSON at most this often while a bench runs

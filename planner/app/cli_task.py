@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from planner import pddl
-from planner.data import fixture_percepts
+from planner.app.data import fixture_percepts
 from planner.symbolic import PerceptSource, plan_command, planning_inputs
 from planner.task import Limits
 from planner.types import PlanStatus
@@ -46,7 +46,7 @@ def _percept_source(args: argparse.Namespace) -> PerceptSource:
     hand-written fixture), or by default what the robot perceives in the freshly built scene."""
     choice = getattr(args, "percepts", None)
     if not choice:
-        from planner.runtime import RunOptions, live_percepts
+        from planner.app.runtime import RunOptions, live_percepts
 
         opts = RunOptions(scene=args.scene, context=tuple(args.context or ()), kb=args.kb, rules=args.rules)
         return lambda _scene: live_percepts(opts)
@@ -89,7 +89,7 @@ def _cmd_pddl(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from planner.bench_planning import run_bench
+    from planner.app.bench_planning import run_bench
 
     run_bench(args.trials, args.json, args.rules, args.external_timeout, fast_downward=args.fast_downward)
     return 0

@@ -49,7 +49,7 @@ def sim_percepts(scene: str, kb: str | None = None, seed: int | None = None, noi
 
 def _register_percept_source() -> None:
     try:
-        from planner.cli_knowledge import PERCEPT_SOURCES
+        from planner.app.cli_knowledge import PERCEPT_SOURCES
     except ImportError:  # the knowledge commands are not there: nothing to register with
         return
     PERCEPT_SOURCES.setdefault("sim", lambda scene: sim_percepts(scene))
@@ -159,6 +159,6 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    from planner.cli import main
+    from planner.app.cli import main
 
     sys.exit(main(["perceive", *sys.argv[1:]]))

@@ -1,4 +1,4 @@
-"""``stamp bench motion``: motion planning per case against a plain OMPL baseline (see planner.motion.bench_motion)."""
+"""``stamp bench motion``: motion planning per case against a plain OMPL baseline (see planner.app.bench_motion)."""
 
 from __future__ import annotations
 
@@ -11,11 +11,11 @@ from reasoner.errors import StampError
 
 
 def _cmd_bench_motion(args: argparse.Namespace) -> int:
-    from planner.bench_cases import parse_cases
-    from planner.bench_exec import Shipped, Trial
-    from planner.bench_run import BenchSpec, run_bench, write_json
-    from planner.motion import bench_motion
-    from planner.scenario import find_case
+    from planner.app.bench_cases import parse_cases
+    from planner.app.bench_exec import Shipped, Trial
+    from planner.app.bench_run import BenchSpec, run_bench, write_json
+    from planner.app import bench_motion
+    from planner.app.scenario import find_case
     from reasoner.paths import kb_dir, rules_dir
 
     if args.trials < 1:
@@ -41,7 +41,7 @@ def _cmd_bench_motion(args: argparse.Namespace) -> int:
 
 def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     """Add ``bench motion``."""
-    from planner.bench_exec import add_executor_args
+    from planner.app.bench_exec import add_executor_args
 
     p = bench_sub.add_parser("motion", parents=[common], help="motion planning per case vs plain OMPL RRTConnect")
     p.add_argument("--trials", type=int, default=50)

@@ -235,7 +235,7 @@ class RobotPort:
         self.tried.setdefault(action.atom, []).append({k: v for k, v in details.items() if isinstance(v, (int, float, str))})
 
     def execute(self, action: PrimitiveAction, motion: MotionOutcome) -> ExecOutcome:
-        from planner.metrics import measure
+        from planner.app.metrics import measure
 
         r = self.behaviors.execute(motion.plan)
         m = measure(self.world, action.name, action.args, motion.message) if r.ok else {}

@@ -3,7 +3,7 @@
 The faults are the scenario files ``tests/scenarios/fault_*.toml`` and, so that every fault kind is
 reported, the pending ones in ``tests/scenarios/pending/`` (marked ``pending``); each names its
 fault kind in ``[faults]``. A trial passes when the scenario's expectations hold for that seed.
-The trials run on the executor of ``planner.bench_exec`` (local processes or Ray).
+The trials run on the executor of ``planner.app.bench_exec`` (local processes or Ray).
 """
 
 from __future__ import annotations
@@ -13,10 +13,10 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-from planner.bench_cases import SCENARIOS, machine
-from planner.bench_exec import Shipped, Trial
-from planner.bench_run import BenchSpec, run_bench, write_json
-from planner.scenario import load_scenario, run_scenario_file
+from planner.app.bench_cases import SCENARIOS, machine
+from planner.app.bench_exec import Shipped, Trial
+from planner.app.bench_run import BenchSpec, run_bench, write_json
+from planner.app.scenario import load_scenario, run_scenario_file
 from reasoner.errors import StampError
 
 

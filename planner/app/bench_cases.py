@@ -1,7 +1,7 @@
 """``stamp bench cases``: the paper's Table 2, ours beside the paper's.
 
 Each trial runs one case end to end in its own PyBullet client (on a local process or a Ray
-task, ``planner.bench_exec``) with seeded, randomized poses; the table gives success rates and mean/median module times, the targets of
+task, ``planner.app.bench_exec``) with seeded, randomized poses; the table gives success rates and mean/median module times, the targets of
 issue 7 are checked and printed, and the result is saved as JSON, Markdown, CSV and a PNG chart.
 """
 
@@ -15,9 +15,9 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
-from planner.bench_exec import Shipped, Trial
-from planner.bench_run import BenchSpec, run_bench, write_json
-from planner.data import scenarios_dir
+from planner.app.bench_exec import Shipped, Trial
+from planner.app.bench_run import BenchSpec, run_bench, write_json
+from planner.app.data import scenarios_dir
 from reasoner.errors import StampError
 
 SCENARIOS = scenarios_dir()
@@ -67,8 +67,8 @@ def machine() -> dict[str, Any]:
 def _trial(case: int, seed: int, scenario: str, randomize: float, kb: str | None, rules: str | None,
            spread: str = "default") -> dict[str, Any]:
     """One seeded run of a case's scenario file (a task's outcome, module times, calls and metrics)."""
-    from planner.runtime import RunOptions, run_command
-    from planner.scenario import load_scenario
+    from planner.app.runtime import RunOptions, run_command
+    from planner.app.scenario import load_scenario
 
     sc = load_scenario(scenario)
     opts = RunOptions(scene=sc.scene, context=sc.context, seed=seed, kb=kb, rules=rules, randomize=randomize, spread=spread)
@@ -88,7 +88,7 @@ def _raised(trial: Trial, reason: str) -> dict[str, Any]:
 
 def case_trials(args: argparse.Namespace, cases: Sequence[int]) -> list[Trial]:
     """Seeds 0..trials-1 of each case (seed-major), with the case's scenario file and the kb and rules folders to ship."""
-    from planner.scenario import find_case
+    from planner.app.scenario import find_case
     from reasoner.paths import kb_dir, rules_dir
 
     kb, rules = Shipped(str(kb_dir(args.kb))), Shipped(str(rules_dir(args.rules)))

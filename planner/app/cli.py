@@ -17,12 +17,12 @@ from reasoner.errors import StampError
 
 # Modules that add subcommands; a module that fails to import is reported, not fatal for the others.
 _COMMAND_MODULES = (
-    "planner.cli_knowledge",  # kb check, rules check, shell, query, ask, bench reasoning
-    "planner.cli_task",  # plan, pddl, bench planning
-    "planner.cli_sim",  # perceive, render, bench sim
-    "planner.cli_motion",  # bench motion
-    "planner.cli_run",  # run, scenario, bench cases, bench faults
-    "planner.cli_commands",  # bench commands
+    "planner.app.cli_knowledge",  # kb check, rules check, shell, query, ask, bench reasoning
+    "planner.app.cli_task",  # plan, pddl, bench planning
+    "planner.app.cli_sim",  # perceive, render, bench sim
+    "planner.app.cli_motion",  # bench motion
+    "planner.app.cli_run",  # run, scenario, bench cases, bench faults
+    "planner.app.cli_commands",  # bench commands
 )
 
 
