@@ -10,7 +10,8 @@ The layers and their one direction: app -> system manager -> task planner and be
 - no product code names ``tests/`` (what commands read ships as package data);
 - no module over 500 lines;
 - the application layer (planner/app/) imported by nothing else of the product;
-- reasoner/ and sim/ import nothing else of the project.
+- reasoner/ and sim/ import nothing else of the project;
+- each layer imports only the layers below it (:data:`LAYERS`).
 
 The checker is tried on a small package with one violation of each kind too, so a check that
 found nothing because it looked at nothing would fail.
@@ -27,6 +28,17 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 FOLDERS = ("reasoner", "planner", "sim")
 MAX_LINES = 500
+# The layers, top first, as (name, rank, folder-relative module prefixes); a module belongs to the
+# first layer one of whose prefixes it is under (the task planner: the rest of planner/). A layer
+# imports its own modules and those of layers of a higher rank; two layers of one rank are apart.
+LAYERS = (
+    ("app", 0, ("planner/app",)),
+    ("system manager", 1, ("planner/system", "planner/symbolic")),
+    ("behavior manager", 2, ("planner/motion",)),
+    ("task planner", 2, ("planner",)),
+    ("reasoner", 3, ("reasoner",)),
+    ("sim", 3, ("sim",)),
+)
 _TESTS_PATH = re.compile(r"(^|[/\\])tests([/\\]|$)")
 
 
@@ -153,8 +165,20 @@ def _under(name: str, prefix: str) -> bool:
     return name == prefix or name.startswith(prefix + ".")
 
 
+def _dotted(prefix: str, names: dict[str, str]) -> str:
+    top, *rest = prefix.split("/")
+    return ".".join([names[top], *rest])
+
+
+def layer_of(module: str, names: dict[str, str], layers: tuple = LAYERS) -> tuple[str, int] | None:
+    for name, rank, prefixes in layers:
+        if any(_under(module, _dotted(p, names)) for p in prefixes):
+            return name, rank
+    return None
+
+
 def violations(root: Path, folders: tuple[str, ...] = FOLDERS, *, app: str = "planner/app", leaves: tuple[str, ...] = ("reasoner", "sim"),
-               sim: str = "sim") -> list[str]:
+               sim: str = "sim", layers: tuple = LAYERS) -> list[str]:
     """Every structure rule broken under ``root``, one line each (empty: none)."""
     names = import_names(root, folders)
     mods = read_modules(root, names)
@@ -183,6 +207,9 @@ def violations(root: Path, folders: tuple[str, ...] = FOLDERS, *, app: str = "pl
             for leaf in leaves:
                 if _under(m.name, names[leaf]) and not _under(t, names[leaf]):
                     problems.append(f"{rel}: {leaf}/ imports {t}")
+            src, dst = layer_of(m.name, names, layers), layer_of(t, names, layers)
+            if src and dst and src != dst and dst[1] <= src[1]:
+                problems.append(f"{rel}: the {src[0]} imports the {dst[0]} ({t})")
     if len(ompl) > 1:
         problems.append(f"OMPL imported in {len(ompl)} modules: {', '.join(sorted(ompl))}")
     return problems
@@ -229,6 +256,7 @@ def test_each_violation_is_found(tmp_path: Path) -> None:
         "planner/p.py": "import pybullet\nfrom ompl import base\nfrom planner.app import cli\nPATH = 'tests/fixtures/x.lp'\n",
         "planner/q.py": '"""Docstrings may say tests/ is where a file lives."""\nimport ompl.geometric\n' + "x = 1\n" * 501,
         "planner/app/__init__.py": "", "planner/app/cli.py": "",
+        "planner/system.py": "from planner.app import cli\n", "planner/motion/__init__.py": "", "planner/motion/m.py": "from planner import q\n",
     })
     found = "\n".join(violations(tmp_path))
     assert "import cycle: reasoner.a <-> reasoner.b" in found  # through an import inside a function
@@ -240,6 +268,9 @@ def test_each_violation_is_found(tmp_path: Path) -> None:
     assert "planner/q.py: 503 lines" in found
     assert "imports the application layer (planner.app.cli)" in found
     assert "reasoner/ imports planner.p" in found
+    assert "planner/system.py: the system manager imports the app (planner.app.cli)" in found
+    assert "planner/motion/m.py: the behavior manager imports the task planner (planner.q)" in found
+    assert "planner/p.py: the task planner imports the app" in found
 
 
 def test_import_names_follow_the_package_dir_mapping(tmp_path: Path) -> None:
