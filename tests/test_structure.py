@@ -11,7 +11,9 @@ The layers and their one direction: app -> system manager -> task planner and be
 - no module over 500 lines;
 - the application layer (planner/app/) imported by nothing else of the product;
 - reasoner/ and sim/ import nothing else of the project;
-- each layer imports only the layers below it (:data:`LAYERS`).
+- each layer imports only the layers below it (:data:`LAYERS`);
+- where pyproject maps a folder to an import name (``stamp.reasoner`` = ``reasoner/``), nothing
+  imports the folder by its bare name (which would load a second copy of its modules).
 
 The checker is tried on a small package with one violation of each kind too, so a check that
 found nothing because it looked at nothing would fail.
@@ -193,6 +195,8 @@ def violations(root: Path, folders: tuple[str, ...] = FOLDERS, *, app: str = "pl
         problems += [f"{rel}:{line}: imports private {name} from {base}" for base, name, line in m.private if base != m.name]
         for name, line in m.imports:
             root_name = name.split(".")[0]
+            if root_name in names and names[root_name] != root_name:
+                problems.append(f"{rel}:{line}: imports {name} by its folder's name, not as {names[root_name]}")
             if root_name.startswith("pybullet") and not _under(m.name, sim_name):
                 problems.append(f"{rel}:{line}: imports {name} outside {sim}/")
             if root_name == "ompl":
@@ -241,7 +245,7 @@ def test_a_clean_package_passes(tmp_path: Path) -> None:
         "reasoner/__init__.py": "", "reasoner/a.py": "X = 1\n",
         "sim/__init__.py": "", "sim/w.py": "import pybullet\n",
         "planner/__init__.py": "", "planner/p.py": "from reasoner.a import X\nimport ompl\n",
-        "planner/app/__init__.py": "", "planner/app/cli.py": "from planner import p\n",
+        "planner/app/__init__.py": "", "planner/app/main.py": "from planner import p\n",
     })
     assert violations(tmp_path) == []
 
@@ -253,10 +257,10 @@ def test_each_violation_is_found(tmp_path: Path) -> None:
         "reasoner/b.py": "from reasoner.a import _hidden\nfrom planner import p\n",
         "sim/__init__.py": "", "sim/w.py": "import sim.v\n", "sim/v.py": "from sim import w\n",
         "planner/__init__.py": "",
-        "planner/p.py": "import pybullet\nfrom ompl import base\nfrom planner.app import cli\nPATH = 'tests/fixtures/x.lp'\n",
+        "planner/p.py": "import pybullet\nfrom ompl import base\nfrom planner.app import main\nPATH = 'tests/fixtures/x.lp'\n",
         "planner/q.py": '"""Docstrings may say tests/ is where a file lives."""\nimport ompl.geometric\n' + "x = 1\n" * 501,
-        "planner/app/__init__.py": "", "planner/app/cli.py": "",
-        "planner/system.py": "from planner.app import cli\n", "planner/motion/__init__.py": "", "planner/motion/m.py": "from planner import q\n",
+        "planner/app/__init__.py": "", "planner/app/main.py": "",
+        "planner/system.py": "from planner.app import main\n", "planner/motion/__init__.py": "", "planner/motion/m.py": "from planner import q\n",
     })
     found = "\n".join(violations(tmp_path))
     assert "import cycle: reasoner.a <-> reasoner.b" in found  # through an import inside a function
@@ -266,20 +270,22 @@ def test_each_violation_is_found(tmp_path: Path) -> None:
     assert "OMPL imported in 2 modules" in found
     assert "names tests/ ('tests/fixtures/x.lp')" in found and "Docstrings" not in found
     assert "planner/q.py: 503 lines" in found
-    assert "imports the application layer (planner.app.cli)" in found
+    assert "imports the application layer (planner.app.main)" in found
     assert "reasoner/ imports planner.p" in found
-    assert "planner/system.py: the system manager imports the app (planner.app.cli)" in found
+    assert "planner/system.py: the system manager imports the app (planner.app.main)" in found
     assert "planner/motion/m.py: the behavior manager imports the task planner (planner.q)" in found
     assert "planner/p.py: the task planner imports the app" in found
 
 
 def test_import_names_follow_the_package_dir_mapping(tmp_path: Path) -> None:
     _write(tmp_path, {
-        "pyproject.toml": '[tool.setuptools.package-dir]\n"stamp.reasoner" = "reasoner"\n"stamp.planner" = "planner"\n',
+        "pyproject.toml": ('[tool.setuptools.package-dir]\n"stamp.reasoner" = "reasoner"\n"stamp.planner" = "planner"\n'
+                           '"stamp.sim" = "sim"\n'),
         "reasoner/__init__.py": "", "reasoner/a.py": "from stamp.planner import p\n",
-        "planner/__init__.py": "", "planner/p.py": "from .app import cli\n", "planner/app/__init__.py": "", "planner/app/cli.py": "",
-        "sim/__init__.py": "",
+        "planner/__init__.py": "", "planner/p.py": "from .app import main\n", "planner/app/__init__.py": "", "planner/app/main.py": "",
+        "sim/__init__.py": "", "sim/w.py": "from sim import v\n", "sim/v.py": "",
     })
     found = violations(tmp_path)
     assert "reasoner/a.py: reasoner/ imports stamp.planner.p" in found
-    assert "planner/p.py: imports the application layer (stamp.planner.app.cli)" in found
+    assert "planner/p.py: imports the application layer (stamp.planner.app.main)" in found
+    assert "sim/w.py:1: imports sim by its folder's name, not as stamp.sim" in found
