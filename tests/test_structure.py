@@ -257,10 +257,10 @@ def test_each_violation_is_found(tmp_path: Path) -> None:
         "reasoner/b.py": "from reasoner.a import _hidden\nfrom planner import p\n",
         "sim/__init__.py": "", "sim/w.py": "import sim.v\n", "sim/v.py": "from sim import w\n",
         "planner/__init__.py": "",
-        "planner/p.py": "import pybullet\nfrom ompl import base\nfrom planner.app import main\nPATH = 'tests/fixtures/x.lp'\n",
+        "planner/p.py": "import pybullet\nfrom ompl import base\nfrom .app import main\nPATH = 'tests/fixtures/x.lp'\n",
         "planner/q.py": '"""Docstrings may say tests/ is where a file lives."""\nimport ompl.geometric\n' + "x = 1\n" * 501,
         "planner/app/__init__.py": "", "planner/app/main.py": "",
-        "planner/system.py": "from planner.app import main\n", "planner/motion/__init__.py": "", "planner/motion/m.py": "from planner import q\n",
+        "planner/system.py": "from .app import main\n", "planner/motion/__init__.py": "", "planner/motion/m.py": "from planner import q\n",
     })
     found = "\n".join(violations(tmp_path))
     assert "import cycle: reasoner.a <-> reasoner.b" in found  # through an import inside a function
