@@ -233,6 +233,12 @@ def test_the_checker_reads_the_whole_project() -> None:
 
 
 # --------------------------------------------------------------------------- the checker --------
+# the synthetic packages' app is planner/ui/, a folder the project does not have, so that no dotted
+# name in these strings is the name of a real module
+SYNTHETIC_LAYERS = tuple((name, rank, tuple("planner/ui" if p == "planner/app" else p for p in prefixes))
+                         for name, rank, prefixes in LAYERS)
+
+
 def _write(root: Path, files: dict[str, str]) -> None:
     for rel, text in files.items():
         p = root / rel
@@ -245,9 +251,9 @@ def test_a_clean_package_passes(tmp_path: Path) -> None:
         "reasoner/__init__.py": "", "reasoner/a.py": "X = 1\n",
         "sim/__init__.py": "", "sim/w.py": "import pybullet\n",
         "planner/__init__.py": "", "planner/p.py": "from reasoner.a import X\nimport ompl\n",
-        "planner/app/__init__.py": "", "planner/app/main.py": "from planner import p\n",
+        "planner/ui/__init__.py": "", "planner/ui/main.py": "from planner import p\n",
     })
-    assert violations(tmp_path) == []
+    assert violations(tmp_path, app="planner/ui", layers=SYNTHETIC_LAYERS) == []
 
 
 def test_each_violation_is_found(tmp_path: Path) -> None:
@@ -257,12 +263,12 @@ def test_each_violation_is_found(tmp_path: Path) -> None:
         "reasoner/b.py": "from reasoner.a import _hidden\nfrom planner import p\n",
         "sim/__init__.py": "", "sim/w.py": "import sim.v\n", "sim/v.py": "from sim import w\n",
         "planner/__init__.py": "",
-        "planner/p.py": "import pybullet\nfrom ompl import base\nfrom .app import main\nPATH = 'tests/fixtures/x.lp'\n",
+        "planner/p.py": "import pybullet\nfrom ompl import base\nfrom .ui import main\nPATH = 'tests/fixtures/x.lp'\n",
         "planner/q.py": '"""Docstrings may say tests/ is where a file lives."""\nimport ompl.geometric\n' + "x = 1\n" * 501,
-        "planner/app/__init__.py": "", "planner/app/main.py": "",
-        "planner/system.py": "from .app import main\n", "planner/motion/__init__.py": "", "planner/motion/m.py": "from planner import q\n",
+        "planner/ui/__init__.py": "", "planner/ui/main.py": "",
+        "planner/system.py": "from .ui import main\n", "planner/motion/__init__.py": "", "planner/motion/m.py": "from planner import q\n",
     })
-    found = "\n".join(violations(tmp_path))
+    found = "\n".join(violations(tmp_path, app="planner/ui", layers=SYNTHETIC_LAYERS))
     assert "import cycle: reasoner.a <-> reasoner.b" in found  # through an import inside a function
     assert "import cycle: sim.v <-> sim.w" in found
     assert "imports private _hidden from reasoner.a" in found
@@ -270,9 +276,9 @@ def test_each_violation_is_found(tmp_path: Path) -> None:
     assert "OMPL imported in 2 modules" in found
     assert "names tests/ ('tests/fixtures/x.lp')" in found and "Docstrings" not in found
     assert "planner/q.py: 503 lines" in found
-    assert "imports the application layer (planner.app.main)" in found
+    assert "imports the application layer (planner.ui.main)" in found
     assert "reasoner/ imports planner.p" in found
-    assert "planner/system.py: the system manager imports the app (planner.app.main)" in found
+    assert "planner/system.py: the system manager imports the app (planner.ui.main)" in found
     assert "planner/motion/m.py: the behavior manager imports the task planner (planner.q)" in found
     assert "planner/p.py: the task planner imports the app" in found
 
@@ -282,10 +288,10 @@ def test_import_names_follow_the_package_dir_mapping(tmp_path: Path) -> None:
         "pyproject.toml": ('[tool.setuptools.package-dir]\n"stamp.reasoner" = "reasoner"\n"stamp.planner" = "planner"\n'
                            '"stamp.sim" = "sim"\n'),
         "reasoner/__init__.py": "", "reasoner/a.py": "from stamp.planner import p\n",
-        "planner/__init__.py": "", "planner/p.py": "from .app import main\n", "planner/app/__init__.py": "", "planner/app/main.py": "",
+        "planner/__init__.py": "", "planner/p.py": "from .ui import main\n", "planner/ui/__init__.py": "", "planner/ui/main.py": "",
         "sim/__init__.py": "", "sim/w.py": "from sim import v\n", "sim/v.py": "",
     })
-    found = violations(tmp_path)
+    found = violations(tmp_path, app="planner/ui", layers=SYNTHETIC_LAYERS)
     assert "reasoner/a.py: reasoner/ imports stamp.planner.p" in found
-    assert "planner/p.py: imports the application layer (stamp.planner.app.main)" in found
+    assert "planner/p.py: imports the application layer (stamp.planner.ui.main)" in found
     assert "sim/w.py:1: imports sim by its folder's name, not as stamp.sim" in found
