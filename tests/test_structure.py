@@ -224,6 +224,20 @@ def test_the_project_keeps_its_structure() -> None:
     assert violations(REPO) == []
 
 
+def test_the_tests_import_the_installed_names() -> None:
+    """Tests run from the repo root, where the folders are importable too: they must import the
+    names the package-dir mapping installs, not the bare folders."""
+    names = import_names(REPO)
+    bare = []
+    for path in sorted((REPO / "tests").glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            found = [a.name for a in node.names] if isinstance(node, ast.Import) else (
+                [node.module] if isinstance(node, ast.ImportFrom) and node.module and not node.level else [])
+            bare += [f"{path.name}:{node.lineno}: {n}" for n in found
+                     if n.split(".")[0] in names and names[n.split(".")[0]] != n.split(".")[0]]
+    assert bare == []
+
+
 def test_the_checker_reads_the_whole_project() -> None:
     mods = read_modules(REPO, import_names(REPO))
     names = import_names(REPO)
