@@ -15,9 +15,9 @@ from typing import Iterable, Sequence
 import clingo
 from clingo import ast
 
-from reasoner.errors import RuleError
-from reasoner.paths import rules_dir as default_rules_dir
-from reasoner.solver import Session
+from stamp.reasoner.errors import RuleError
+from stamp.reasoner.paths import rules_dir as default_rules_dir
+from stamp.reasoner.solver import Session
 
 ACTIONS_FILE = "actions.lp"
 PLANNING_FILE = "planning.lp"

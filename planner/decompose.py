@@ -12,8 +12,8 @@ from typing import Iterable, Sequence
 
 import clingo
 
-from planner.actions import ACTIONS_FILE, DECOMPOSE_FILE, add_problem, read_schemas, rule_file, session, split_atom
-from planner.types import PrimitiveStep, TaskPlan
+from stamp.planner.actions import ACTIONS_FILE, DECOMPOSE_FILE, add_problem, read_schemas, rule_file, session, split_atom
+from stamp.planner.types import PrimitiveStep, TaskPlan
 
 _DEPTH_UNIT = (1000000, 10000, 100, 1)  # the position of a node at depth d is a multiple of unit d
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
-from reasoner.errors import StampError
+from stamp.reasoner.errors import StampError
 
 # Spellings of lama-first, newest first, each with the features the search binary must register.
 # (The let-expressions replaced --evaluator; landmark_sum replaced lmcount; eval_modify_costs

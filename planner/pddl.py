@@ -17,7 +17,7 @@ import re
 from pathlib import Path
 from typing import Iterable, Sequence
 
-from planner.actions import GroundAction, Library, ground_library, split_atom
+from stamp.planner.actions import GroundAction, Library, ground_library, split_atom
 
 DERIVE = "derive"
 _SAFE = re.compile(r"[^A-Za-z0-9_-]")

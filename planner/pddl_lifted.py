@@ -19,8 +19,8 @@ from typing import Iterable, Sequence
 import clingo
 from clingo import ast
 
-from planner.actions import ACTIONS_FILE, PLANNING_FILE, load_schemas, rule_file, session
-from planner.pddl import ident
+from stamp.planner.actions import ACTIONS_FILE, PLANNING_FILE, load_schemas, rule_file, session
+from stamp.planner.pddl import ident
 
 _KEYWORDS = {"and", "or", "not", "imply", "forall", "exists", "when", "="}
 
@@ -234,7 +234,7 @@ def lifted_problem(
     rules: str | Path | None = None, name: str = "stamp",
 ) -> str:
     """The problem: objects, the initial fluents plus the static facts, the goal (read through d_)."""
-    from planner.actions import add_problem
+    from stamp.planner.actions import add_problem
 
     files = [rule_file(ACTIONS_FILE, rules), rule_file(PLANNING_FILE, rules)]
     s = session(files, args=["--warn=none"])

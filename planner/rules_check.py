@@ -12,9 +12,9 @@ from pathlib import Path
 
 from clingo import ast
 
-from planner.actions import ACTIONS_FILE, rule_file
-from reasoner.errors import RuleError, SourceLocation
-from reasoner.solver import Session
+from stamp.planner.actions import ACTIONS_FILE, rule_file
+from stamp.reasoner.errors import RuleError, SourceLocation
+from stamp.reasoner.solver import Session
 
 _FLUENT_HEADS = {"pre": 1, "npre": 1, "add": 1, "del": 1}
 

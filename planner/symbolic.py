@@ -3,7 +3,7 @@
 ``plan_command`` is ``stamp plan`` (and a symbolic scenario): the knowledge manager's states, goal
 and constraints for a command on given percepts, the task plan, the constraints bound to its steps
 (GetConstraints) and its primitive sequence (DecodePlan). The runtime's ports
-(:mod:`planner.app.runtime`) call the same three steps inside the state machine.
+(:mod:`stamp.planner.app.runtime`) call the same three steps inside the state machine.
 """
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ from __future__ import annotations
 import time
 from typing import Any, Callable, Sequence
 
-from planner.decompose import decompose
-from planner.task import Limits, TaskPlanner
-from planner.types import PrimitiveStep, TaskPlan
+from stamp.planner.decompose import decompose
+from stamp.planner.task import Limits, TaskPlanner
+from stamp.planner.types import PrimitiveStep, TaskPlan
 
 PerceptSource = Callable[[str], Sequence[str]]
 
@@ -39,7 +39,7 @@ def plan_command(
     kb: str | None = None, rules: str | None = None, limits: Limits = Limits(), km: Any = None,
 ) -> dict[str, Any]:
     """Reasoning + task planning + decomposition of one command; the DESIGN.md JSON object."""
-    from reasoner.knowledge import KnowledgeManager
+    from stamp.reasoner.knowledge import KnowledgeManager
 
     km = km if km is not None else KnowledgeManager(kb, rules)
     t0 = time.perf_counter()

@@ -27,7 +27,7 @@ import time
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Mapping, Protocol, Sequence
 
-from reasoner.errors import StampError
+from stamp.reasoner.errors import StampError
 
 
 class TaskState(str, enum.Enum):

@@ -20,8 +20,8 @@ from typing import Sequence
 
 import clingo
 
-from planner.actions import ACTIONS_FILE, PLANNING_FILE, add_problem, rule_file, session as make_session
-from planner.types import Action, PlanResult, PlanStatus, Step, TaskPlan
+from stamp.planner.actions import ACTIONS_FILE, PLANNING_FILE, add_problem, rule_file, session as make_session
+from stamp.planner.types import Action, PlanResult, PlanStatus, Step, TaskPlan
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """Plain data of the task planner: action steps, plans and planning results.
 
 Atoms travel as their clingo text form (``hold_object(right_hand,obj_mug,obj_table)``); no
-``clingo.Symbol`` leaves ``planner.task`` / ``planner.actions``.  The result of planning is a value
+``clingo.Symbol`` leaves ``stamp.planner.task`` / ``stamp.planner.actions``.  The result of planning is a value
 (:class:`PlanResult`), also when there is no plan: "proved impossible" and "a limit was hit" are
 different statuses, as in unified-planning's ``PlanGenerationResultStatus``.
 """
@@ -34,7 +34,7 @@ class Action:
     @staticmethod
     def parse(text: str) -> "Action":
         """``"hold_object(right_hand,obj_mug,obj_table)"`` -> ``Action("hold_object", (...))``."""
-        from planner.actions import split_atom  # late: actions imports clingo
+        from stamp.planner.actions import split_atom  # late: actions imports clingo
 
         name, args = split_atom(text)
         return Action(name, args)

@@ -8,10 +8,10 @@ from pathlib import Path
 import rdflib
 from rdflib.namespace import RDF
 
-from reasoner.errors import KBError, RuleError
-from reasoner.facts import class_constant, class_local, individual_constant, translate
-from reasoner.kb import STAMP, check_consistency, load_kb, parse_files, scene_names
-from reasoner.solver import Session, SolverMessage
+from stamp.reasoner.errors import KBError, RuleError
+from stamp.reasoner.facts import class_constant, class_local, individual_constant, translate
+from stamp.reasoner.kb import STAMP, check_consistency, load_kb, parse_files, scene_names
+from stamp.reasoner.solver import Session, SolverMessage
 
 REQUIRED_RULES = ("states.lp", "goals.lp", "social.lp")
 POSE_KEYS = ("posX", "posY", "posZ")

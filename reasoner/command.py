@@ -11,9 +11,9 @@ Every word the robot understands is in the ontology (kb/stamp.ttl):
   (no meaning for the request), ``stamp:ConjunctionWord`` ("and"), ``stamp:NegationWord`` ("not"),
   ``stamp:UnsupportedWord`` ("instead", "twice": a change to the request the robot cannot carry out).
 
-This module collects them (:class:`Lexicon`); :mod:`reasoner.grammar` reads a command with them
+This module collects them (:class:`Lexicon`); :mod:`stamp.reasoner.grammar` reads a command with them
 (``grammar.understand(lexicon, text)``, ``grammar.parse(lexicon, text)``)
-and :mod:`reasoner.words` supplies English word forms and near spellings.  No word list lives in
+and :mod:`stamp.reasoner.words` supplies English word forms and near spellings.  No word list lives in
 Python.
 """
 
@@ -24,10 +24,10 @@ from dataclasses import dataclass, field
 import rdflib
 from rdflib.namespace import RDF, RDFS
 
-from reasoner import words
-from reasoner.facts import class_constant
-from reasoner.kb import SKOS, STAMP
-from reasoner.words import Phrase, tokenize
+from stamp.reasoner import words
+from stamp.reasoner.facts import class_constant
+from stamp.reasoner.kb import SKOS, STAMP
+from stamp.reasoner.words import Phrase, tokenize
 
 
 def _phrase(text: str) -> Phrase:

@@ -15,8 +15,8 @@ from typing import Sequence
 import clingo
 from clingo import ast
 
-from reasoner.errors import QueryError, RuleError
-from reasoner.solver import parse_fact
+from stamp.reasoner.errors import QueryError, RuleError
+from stamp.reasoner.solver import parse_fact
 
 _WHY = "__stamp_why"
 

@@ -22,7 +22,7 @@ from typing import Iterable
 import rdflib
 from rdflib.namespace import OWL, RDF, RDFS
 
-from reasoner.kb import SKOS, STAMP
+from stamp.reasoner.kb import SKOS, STAMP
 
 _CONST = re.compile(r"^[a-z_][A-Za-z0-9_']*$")
 _CAMEL = re.compile(r"(?<=[a-z0-9])(?=[A-Z])|(?<=[A-Z])(?=[A-Z][a-z])")

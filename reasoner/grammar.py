@@ -3,7 +3,7 @@
 A command is read in two passes.
 
 1. **Words.** Each word is compared by its forms (itself and its base forms: "cups" -> "cup",
-   "brought" -> "bring", :mod:`reasoner.words`) with the phrases of the :class:`Lexicon`, longest
+   "brought" -> "bring", :mod:`stamp.reasoner.words`) with the phrases of the :class:`Lexicon`, longest
    phrase first ("a glass of" before "a glass", "cold drink" before "cold").  A word the ontology
    does not know is left out only when English knows it as nothing but an adverb ("quickly");
    otherwise it is an unknown word, reported with the nearest label ("did you mean").
@@ -26,10 +26,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from reasoner import atoms, words
-from reasoner.command import Lexicon
-from reasoner.errors import CommandError
-from reasoner.words import tokenize
+from stamp.reasoner import atoms, words
+from stamp.reasoner.command import Lexicon
+from stamp.reasoner.errors import CommandError
+from stamp.reasoner.words import tokenize
 
 # When one phrase has several meanings, the first kind here wins (a negation is never overlooked).
 _KINDS = ("negation", "unsupported", "thing", "adjective", "place", "verb", "conjunction", "function", "other")

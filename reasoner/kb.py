@@ -19,7 +19,7 @@ import rdflib
 import rdflib.collection
 from rdflib.namespace import OWL, RDF
 
-from reasoner.errors import KBError
+from stamp.reasoner.errors import KBError
 
 STAMP = rdflib.Namespace("https://w3id.org/stamp/onto#")
 ONTOLOGY_IRI = "https://w3id.org/stamp/onto"
@@ -43,7 +43,7 @@ def base_kb(kb_dir: Path) -> Path | None:
         return None
     if not any(kb_dir.glob("*.ttl")) and not any((kb_dir / "scenes").glob("*.ttl")):
         return None  # no ontology at all: kb_files says so
-    from reasoner.paths import kb_dir as default_kb
+    from stamp.reasoner.paths import kb_dir as default_kb
 
     base = default_kb()
     return None if base.resolve() == kb_dir.resolve() else base
@@ -165,7 +165,7 @@ class KB:
 def load_kb(kb_dir: Path, scene: str | None) -> KB:
     """Load core, geometry and one scene into a fresh owlready2 World.
 
-    :param kb_dir: the ontology folder (``reasoner.paths.kb_dir()``)
+    :param kb_dir: the ontology folder (``stamp.reasoner.paths.kb_dir()``)
     :param scene: a scene name (``kb/scenes/<scene>.ttl``) or None for the T-box only
     """
     import owlready2  # heavy: import only when a KB is really loaded

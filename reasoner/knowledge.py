@@ -15,17 +15,17 @@ from typing import TYPE_CHECKING, Iterable, Sequence
 
 import rdflib
 
-from reasoner import atoms, grammar
-from reasoner.command import Lexicon
-from reasoner.errors import FactError, GoalError, KBError, QueryError, RuleError
-from reasoner.facts import Translation, translate
-from reasoner.kb import KB, kb_files, load_kb, parse_files, scene_names
-from reasoner.paths import kb_dir as default_kb_dir
-from reasoner.paths import rules_dir as default_rules_dir
-from reasoner.solver import Session, SolveResult, parse_fact, parse_files as parse_rule_files, parse_program
+from stamp.reasoner import atoms, grammar
+from stamp.reasoner.command import Lexicon
+from stamp.reasoner.errors import FactError, GoalError, KBError, QueryError, RuleError
+from stamp.reasoner.facts import Translation, translate
+from stamp.reasoner.kb import KB, kb_files, load_kb, parse_files, scene_names
+from stamp.reasoner.paths import kb_dir as default_kb_dir
+from stamp.reasoner.paths import rules_dir as default_rules_dir
+from stamp.reasoner.solver import Session, SolveResult, parse_fact, parse_files as parse_rule_files, parse_program
 
 if TYPE_CHECKING:
-    from reasoner.explain import Explanation
+    from stamp.reasoner.explain import Explanation
 
 # The rule files of knowledge reasoning, in load order (the planner's files are the planner's).
 INFERENCE_RULES = ("states.lp", "goals.lp", "social.lp")
@@ -171,7 +171,7 @@ class KnowledgeManager:
         """``"Give me a coffee"`` -> ``["request(give,coffee)"]`` (CommandError if not understood).
 
         Adjectives and place phrases add ``request_kind/2`` and ``request_place/3`` facts
-        (reasoner.grammar); every fact is input of the inference rules.
+        (stamp.reasoner.grammar); every fact is input of the inference rules.
         """
         return grammar.parse(self.lexicon, text)
 
@@ -357,7 +357,7 @@ def explain(km: KnowledgeManager, atom: str, inference: Inference | None = None,
     :param inference: the inference to explain (default: the manager's last one)
     :param depth: how many levels of derived atoms to explain in turn
     """
-    from reasoner.explain import check_ground, explain_from_model, inputs_reached, probe_program, rules_of
+    from stamp.reasoner.explain import check_ground, explain_from_model, inputs_reached, probe_program, rules_of
 
     target = check_ground(atom)
     inf = inference or km.last

@@ -2,7 +2,7 @@
 
 One function per kind of data, as pyrobosim's ``get_data_folder()``: in a source checkout they are
 the top-level ``kb/`` and ``rules/`` folders; in an installed distribution they ship as the
-``stamp_data.kb`` and ``stamp_data.rules`` packages. ``--kb DIR`` / ``--rules DIR`` override both.
+``stamp.data.kb`` and ``stamp.data.rules`` packages. ``--kb DIR`` / ``--rules DIR`` override both.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ _REPO = Path(__file__).resolve().parent.parent
 
 
 def packaged(name: str) -> Path | None:
-    """The folder of an installed data package (``stamp_data.kb``, ...), or None if it is not installed."""
+    """The folder of an installed data package (``stamp.data.kb``, ...), or None if it is not installed."""
     try:
         spec = importlib.util.find_spec(name)
     except ModuleNotFoundError:
@@ -31,7 +31,7 @@ def kb_dir(override: str | Path | None = None) -> Path:
     local = _REPO / "kb"
     if local.is_dir():
         return local
-    return packaged("stamp_data.kb") or local
+    return packaged("stamp.data.kb") or local
 
 
 def rules_dir(override: str | Path | None = None) -> Path:
@@ -41,4 +41,4 @@ def rules_dir(override: str | Path | None = None) -> Path:
     local = _REPO / "rules"
     if local.is_dir():
         return local
-    return packaged("stamp_data.rules") or local
+    return packaged("stamp.data.rules") or local

@@ -12,9 +12,9 @@ from typing import Any, Sequence
 import clingo
 from clingo import ast
 
-from reasoner.errors import QueryError, RuleError
-from reasoner.kb import KB, PREFIXES
-from reasoner.solver import Session
+from stamp.reasoner.errors import QueryError, RuleError
+from stamp.reasoner.kb import KB, PREFIXES
+from stamp.reasoner.solver import Session
 
 _ANS = "__stamp_answer"
 

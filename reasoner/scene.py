@@ -1,4 +1,4 @@
-"""A scene of the knowledge base as the plain dict the simulator builds from (``sim.types.SceneSpec.from_dict``).
+"""A scene of the knowledge base as the plain dict the simulator builds from (``stamp.sim.types.SceneSpec.from_dict``).
 
 The geometry of every object comes from the ontology: the class-level ``owl:hasValue``
 restrictions of kb/geometry.ttl (shape parts, affordances, mass, friction, colour), inherited
@@ -25,9 +25,9 @@ from typing import Any, Iterable
 import rdflib
 from rdflib.namespace import OWL, RDF, RDFS
 
-from reasoner.errors import KBError
-from reasoner.facts import affordance_kind, class_constant
-from reasoner.kb import STAMP, kb_files, parse_files
+from stamp.reasoner.errors import KBError
+from stamp.reasoner.facts import affordance_kind, class_constant
+from stamp.reasoner.kb import STAMP, kb_files, parse_files
 
 # properties that may have several values (an individual's own values replace, not extend, its classes')
 _MULTI = {STAMP.hasShapePart, STAMP.hasAffordance}

@@ -11,9 +11,9 @@ import shlex
 from pathlib import Path
 from typing import IO, Callable, Sequence
 
-from reasoner.errors import StampError
-from reasoner.knowledge import Inference, KnowledgeManager, explain, read_facts
-from reasoner.query import ask, prefix_header, sparql
+from stamp.reasoner.errors import StampError
+from stamp.reasoner.knowledge import Inference, KnowledgeManager, explain, read_facts
+from stamp.reasoner.query import ask, prefix_header, sparql
 
 _SPARQL_START = ("select", "ask", "construct", "describe", "prefix", "base")
 HISTORY = Path.home() / ".stamp_history"

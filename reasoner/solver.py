@@ -25,7 +25,7 @@ from typing import Any, Callable, Iterable, Sequence, TypeVar
 import clingo
 from clingo import ast
 
-from reasoner.errors import FactError, RuleError, SourceLocation
+from stamp.reasoner.errors import FactError, RuleError, SourceLocation
 
 T = TypeVar("T")
 FactLike = str | clingo.Symbol

@@ -1,6 +1,6 @@
 """English word forms and near spellings, from libraries (the only importer of lemminflect and rapidfuzz).
 
-The command grammar (:mod:`reasoner.grammar`) splits a command into words (:func:`tokenize`) and matches a command's words against the ontology's
+The command grammar (:mod:`stamp.reasoner.grammar`) splits a command into words (:func:`tokenize`) and matches a command's words against the ontology's
 labels.  Two things it needs are general English, not knowledge of the robot's world, and come
 from well-kept libraries rather than word lists of ours:
 

@@ -11,8 +11,8 @@ import statistics
 import time
 from typing import Any, Mapping
 
-from sim.types import SceneSpec
-from sim.world import World
+from stamp.sim.types import SceneSpec
+from stamp.sim.world import World
 
 STEPS = 480  # two simulated seconds at 240 Hz
 
@@ -50,7 +50,7 @@ def bench_ik(spec: SceneSpec, hand: str = "right_hand") -> dict[str, Any]:
     world = World(spec)
     try:
         shoulder = world.link_pose("right_shoulder" if hand == "right_hand" else "left_shoulder")[0]
-        from sim.bullet import quat_from_rpy
+        from stamp.sim.bullet import quat_from_rpy
 
         out: dict[str, Any] = {"hand": hand}
         for label, orn in (("position", None), ("approach_x", quat_from_rpy((0.0, math.pi / 2, 0.0)))):

@@ -1,6 +1,6 @@
 """Bodies from the ontology's shape parts: compound collision and visual shapes, multibody links for jointed parts.
 
-Every scene object is built the same way from its :class:`sim.types.BodySpec`, with no Python per
+Every scene object is built the same way from its :class:`stamp.sim.types.BodySpec`, with no Python per
 object class: parts without a joint form the base (one compound shape), each jointed part becomes a
 link (revolute about ``joint.axis`` through ``joint.origin``, or rigidly attached to its parent part
 when the axis is zero). Hollow parts are composed of boxes so that cups and cabinets really hold
@@ -13,9 +13,9 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Sequence
 
-from sim import bullet
-from sim.errors import SimError
-from sim.types import BodySpec, Part
+from stamp.sim import bullet
+from stamp.sim.errors import SimError
+from stamp.sim.types import BodySpec, Part
 
 HOLLOW_SEGMENTS = 12  # wall boxes of a hollow cylinder (enough that 6 mm particles cannot slip between)
 

@@ -299,9 +299,9 @@ def make_validity_fn(
     touching_hands: Sequence[str] = (),
     max_tilt: float | None = None,
 ) -> ValidityFn:
-    """Validity function over ``joint_names`` of ``world``'s robot (a ``sim.world.World``).
+    """Validity function over ``joint_names`` of ``world``'s robot (a ``stamp.sim.world.World``).
 
-    :param joint_names: the joints the planner moves (names from ``sim.types``).
+    :param joint_names: the joints the planner moves (names from ``stamp.sim.types``).
     :param held: the object name(s) the robot's hands hold now; each moves rigidly with the hand
         that holds it (``world.held_by``), and may touch that hand's palm and fingers.
     :param ignore: objects contact with which is allowed (the target during the final approach).
@@ -311,7 +311,7 @@ def make_validity_fn(
     :param hands: object -> hand for objects planned as held before the grasp is made (their pose
         relative to the tool is taken as it is now).
     """
-    from sim.types import TOOL_LINKS
+    from stamp.sim.types import TOOL_LINKS
 
     held_names = [held] if isinstance(held, str) else list(held or ())
     skip = set(held_names) | set(ignore)

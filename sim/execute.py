@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import bisect
 
-from sim import bullet
-from sim.errors import SimError
-from sim.handle import SimWorld
-from sim.robot import FINGER_CLOSED, FINGER_OPEN
-from sim.types import FINGER_JOINTS, TOOL_LINKS, ExecResult, JointTrajectory
+from stamp.sim import bullet
+from stamp.sim.errors import SimError
+from stamp.sim.handle import SimWorld
+from stamp.sim.robot import FINGER_CLOSED, FINGER_OPEN
+from stamp.sim.types import FINGER_JOINTS, TOOL_LINKS, ExecResult, JointTrajectory
 
 
 ANGLE_TOL = 0.03  # rad: a revolute joint counts as arrived

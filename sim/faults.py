@@ -20,11 +20,11 @@ import math
 import random
 from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
-from sim import bullet
-from sim.errors import SimError
+from stamp.sim import bullet
+from stamp.sim.errors import SimError
 
 if TYPE_CHECKING:
-    from sim.world import World
+    from stamp.sim.world import World
 
 KINDS = ("target_moved", "grasp_slip", "door_shut", "hand_withdrawn", "pose_noise", "obstacle_appears")
 
@@ -87,7 +87,7 @@ class FaultInjector:
         self.log.append(f"moved {name} by {d:.3f} m")
 
     def _grasp_slip(self, args: Sequence[str]) -> None:
-        from sim.execute import release
+        from stamp.sim.execute import release
 
         for hand, (obj, _) in list(self.world.grasps.items()):
             release(self.world, hand)

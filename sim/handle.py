@@ -1,6 +1,6 @@
 """What the world's helpers (execution, liquids, perception, rendering) read and change of a world.
 
-:class:`sim.world.World` is built from these helpers and satisfies this protocol; the helpers
+:class:`stamp.sim.world.World` is built from these helpers and satisfies this protocol; the helpers
 depend on the protocol, not on the world module, so the dependency runs one way.
 """
 
@@ -8,15 +8,15 @@ from __future__ import annotations
 
 from typing import Any, Protocol, Sequence
 
-from sim.bodies import Built
-from sim.robot import Robot
-from sim.types import Pose7
+from stamp.sim.bodies import Built
+from stamp.sim.robot import Robot
+from stamp.sim.types import Pose7
 
 
 class SimWorld(Protocol):
     """The state and queries of a built scene that the helper modules use."""
 
-    client: Any  # the PyBullet client (sim.bullet)
+    client: Any  # the PyBullet client (stamp.sim.bullet)
     robot: Robot
     robot_id: int
     bodies: dict[str, Built]

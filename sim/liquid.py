@@ -10,10 +10,10 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from sim import bullet
-from sim.errors import SimError
-from sim.handle import SimWorld
-from sim.types import BodySpec
+from stamp.sim import bullet
+from stamp.sim.errors import SimError
+from stamp.sim.handle import SimWorld
+from stamp.sim.types import BodySpec
 
 
 PARTICLE_RADIUS = 0.0065  # m
@@ -134,6 +134,11 @@ def outside(world: SimWorld, drink: str) -> dict[str, int]:
                  for lo, hi in tops)
         out["on_furniture" if on else "spilled_off"] += 1
     return out
+
+
+def outside_fractions(world: SimWorld, drink: str) -> dict[str, float]:
+    """:func:`outside` as fractions of all the drink's particles."""
+    return {k: n / _total(world, drink) for k, n in outside(world, drink).items()}
 
 
 def _total(world: SimWorld, drink: str) -> int:

@@ -12,10 +12,10 @@ import math
 import random
 from typing import Any, Callable, Sequence
 
-from sim import bullet, liquid
-from sim.execute import touched
-from sim.handle import SimWorld
-from sim.types import ARM_JOINTS, FINGER_JOINTS, TOOL_LINKS, AffordanceMsg, Fact, ObjectMsg, Percepts, Pose6D, Term, WorldView
+from stamp.sim import bullet, liquid
+from stamp.sim.execute import touched
+from stamp.sim.handle import SimWorld
+from stamp.sim.types import ARM_JOINTS, FINGER_JOINTS, TOOL_LINKS, AffordanceMsg, Fact, ObjectMsg, Percepts, Pose6D, Term, WorldView
 
 
 HANDS = ("left_hand", "right_hand")

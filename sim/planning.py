@@ -1,8 +1,8 @@
 """The simulator's planning interface: what the behavior manager may ask of the simulated robot.
 
-:class:`PlanningScene` answers kinematic and geometric queries on a :class:`~sim.world.World`
+:class:`PlanningScene` answers kinematic and geometric queries on a :class:`~stamp.sim.world.World`
 without stepping its physics: joint values and limits, forward and inverse kinematics, validity
-functions over joint groups (``sim.collision``), the gripper's shape, and "what if" contexts that
+functions over joint groups (``stamp.sim.collision``), the gripper's shape, and "what if" contexts that
 put the arm, a held object or another object somewhere for the duration of a check and put
 everything back afterwards. The planner calls these methods only; PyBullet stays inside ``sim``.
 """
@@ -13,9 +13,9 @@ import contextlib
 import math
 from typing import Any, Iterator, Mapping, Sequence
 
-from sim import bullet
-from sim.collision import ValidityFn, make_validity_fn
-from sim.types import ARM_JOINTS, TOOL_LINKS, WAIST_JOINTS, HandGeometry, Pose7
+from stamp.sim import bullet
+from stamp.sim.collision import ValidityFn, make_validity_fn
+from stamp.sim.types import ARM_JOINTS, TOOL_LINKS, WAIST_JOINTS, HandGeometry, Pose7
 
 IK_SPREAD = 2  # spread seed postures tried after the given seeds and the current pose
 IK_STALLED_M = 0.03  # an IK seed still this far from the target after three rounds, and not closing in, is given up
@@ -27,7 +27,7 @@ Config = tuple[float, ...]
 class PlanningScene:
     """Kinematic and collision queries on a world's robot, for planning (no physics steps).
 
-    :param world: the :class:`sim.world.World` the robot lives in.
+    :param world: the :class:`stamp.sim.world.World` the robot lives in.
     """
 
     def __init__(self, world: Any, judge: Any = None) -> None:
@@ -175,7 +175,7 @@ class PlanningScene:
     # --- collision checking ---------------------------------------------------------------------
     def validity(self, names: Sequence[str], held: Sequence[str] = (), ignore: Sequence[str] = (),
                  hands_touching: Sequence[str] = (), max_tilt: float | None = None, margin: float = 0.0) -> ValidityFn:
-        """A validity function over the joints ``names`` (see :func:`sim.collision.make_validity_fn`);
+        """A validity function over the joints ``names`` (see :func:`stamp.sim.collision.make_validity_fn`);
         objects planned as held (:meth:`assume`) move with their hands."""
         return make_validity_fn(self.world, names, held=list(held), ignore=ignore, hands=self._assumed or None,
                                 touching_hands=hands_touching, max_tilt=max_tilt, margin=margin)
@@ -203,7 +203,7 @@ class PlanningScene:
         j = w.door_joint(name)
         if j is None:
             return ""
-        from sim.collision import subtree
+        from stamp.sim.collision import subtree
 
         links = subtree(w.client, b.id, j)
         others = [(n, o.id) for n, o in w.bodies.items() if n != name]

@@ -14,8 +14,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from sim import bullet
-from sim.handle import SimWorld
+from stamp.sim import bullet
+from stamp.sim.handle import SimWorld
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """The robot model in a World: joint maps, home pose, forward kinematics and inverse kinematics.
 
 The URDF is ``sim/assets/robot/stamp_robot.urdf`` (written by ``sim/assets/make_robot.py``); the
-joint names are the ones fixed in :mod:`sim.types`. The base moves through the virtual joints
+joint names are the ones fixed in :mod:`stamp.sim.types`. The base moves through the virtual joints
 ``base_x``, ``base_y``, ``base_yaw``, so the robot is loaded with a fixed root and every motion
 (base, waist, arms, fingers) is a joint motion under position control.
 """
@@ -12,9 +12,9 @@ import math
 from pathlib import Path
 from typing import Any, Sequence
 
-from sim import bullet
-from sim.errors import SimAssetError
-from sim.types import ARM_JOINTS, BASE_JOINTS, FINGER_JOINTS, TOOL_LINKS, WAIST_JOINTS, HandGeometry
+from stamp.sim import bullet
+from stamp.sim.errors import SimAssetError
+from stamp.sim.types import ARM_JOINTS, BASE_JOINTS, FINGER_JOINTS, TOOL_LINKS, WAIST_JOINTS, HandGeometry
 
 URDF = Path(__file__).resolve().parent / "assets" / "robot" / "stamp_robot.urdf"
 

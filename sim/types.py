@@ -1,7 +1,7 @@
 """Plain data that crosses into and out of the simulator (no pybullet import here).
 
 A scene reaches ``sim`` as a :class:`SceneSpec` built from the knowledge base's scene description
-(``SceneSpec.from_dict``: the dict schema is the one ``reasoner.scene.scene_description`` returns),
+(``SceneSpec.from_dict``: the dict schema is the one ``stamp.reasoner.scene.scene_description`` returns),
 and perception leaves it as :class:`Percepts`: integer-valued facts whose names are documented in
 ``rules/README.md``.
 """
@@ -131,7 +131,7 @@ class SceneSpec:
 
     @staticmethod
     def from_dict(d: Mapping[str, Any]) -> "SceneSpec":
-        """Build from the plain dict of ``reasoner.scene.scene_description`` (see its docstring)."""
+        """Build from the plain dict of ``stamp.reasoner.scene.scene_description`` (see its docstring)."""
         bodies = []
         for b in d["bodies"]:
             parts = []

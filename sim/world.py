@@ -22,22 +22,22 @@ API (poses are ``(position, quaternion xyzw)`` tuples in the world frame, metres
 - liquids: ``liquid_fraction(drink, container)``, ``spill_fraction(drink)``, ``particles[drink]``
 - pictures: ``render(png, camera)``, ``start_recording()``, ``frames``, ``save_gif(path)``; ``close()``
 
-For collision checking (``sim.collision``) it exposes ``client``, ``robot`` (:class:`sim.robot.Robot`),
-``robot_id``, ``joint_index`` (joint name -> index), ``link_index`` and ``obstacle_ids`` (every
-scene body; not the particles), ``grasps`` (hand -> (object, constraint)).
+For collision checking (``stamp.sim.collision``): ``client``, ``robot`` (:class:`stamp.sim.robot.Robot`), ``robot_id``,
+``joint_index``, ``link_index``, ``obstacle_ids`` (every scene body, not the particles), ``grasps`` (hand -> (object, constraint)).
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import random
 from typing import Any, Sequence
 
-from sim import bullet, execute, liquid, perception, render
-from sim.bodies import Built, build
-from sim.errors import SimError
-from sim.robot import Robot
-from sim.types import BodySpec, ExecResult, JointTrajectory, Percepts, Pose7, SceneSpec, Spread
+from stamp.sim import bullet, execute, liquid, perception, render
+from stamp.sim.bodies import Built, build
+from stamp.sim.errors import SimError
+from stamp.sim.robot import Robot
+from stamp.sim.types import BodySpec, ExecResult, JointTrajectory, Percepts, Pose7, SceneSpec, Spread
 
 TIME_STEP = 1.0 / 240.0
 SETTLE_S = 0.4  # physics run once after building so objects and particles come to rest
@@ -396,7 +396,7 @@ class World:
            seeds: Sequence[Sequence[float]] = (), use_waist: bool = False) -> tuple[float, ...] | None:
         """Arm (and waist) joint values putting ``hand``'s tool point at a world pose; None if unreachable.
 
-        Verified by forward kinematics (1 cm, 10 degrees); see :meth:`sim.robot.Robot.ik`.
+        Verified by forward kinematics (1 cm, 10 degrees); see :meth:`stamp.sim.robot.Robot.ik`.
         """
         return self.robot.ik(hand, target_pos, target_orn, seeds, use_waist)
 
@@ -469,7 +469,7 @@ class World:
     def outside_fractions(self, drink: str) -> dict[str, float]:
         """Of a drink's particles in no container, the fractions (of all its particles) resting on
         furniture (``on_furniture``: drops on the table) and elsewhere (``spilled_off``: floor, robot)."""
-        return {k: n / liquid._total(self, drink) for k, n in liquid.outside(self, drink).items()}
+        return liquid.outside_fractions(self, drink)
 
     def render(self, path_png: str | None = None, camera: render.Camera | None = None, size: tuple[int, int] = (640, 480)) -> Any:
         """Draw the scene with the software renderer; writes a PNG if ``path_png``; returns the RGB array."""
@@ -490,10 +490,8 @@ class World:
 
     def close(self) -> None:
         """Disconnect the physics client."""
-        try:
+        with contextlib.suppress(Exception):  # already disconnected
             self.client.disconnect()
-        except Exception:  # already disconnected
-            pass
 
     def __enter__(self) -> "World":
         return self

@@ -5,9 +5,9 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Any, Sequence
 
-from planner.motion.manager import BehaviorManager
-from sim.perception import world_view
-from planner.motion.message import build_message
+from stamp.planner.motion.manager import BehaviorManager
+from stamp.sim.perception import world_view
+from stamp.planner.motion.message import build_message
 
 
 def step(w: Any, bm: BehaviorManager, name: str, args: list[str], cons: Sequence[tuple[str, str]] = (),

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from planner.app.bench_cases import PAPER, _summary, parse_cases, table_markdown, target_lines
-from reasoner.errors import StampError
+from stamp.planner.app.bench_cases import PAPER, _summary, parse_cases, table_markdown, target_lines
+from stamp.reasoner.errors import StampError
 
 
 def _trial(seed: int, success: bool, reasoning: float, motion: float, movement: float = 5.0) -> dict:
@@ -65,7 +65,7 @@ def test_table_puts_the_paper_beside_ours() -> None:
 
 
 def test_per_call_figures() -> None:
-    from planner.app.bench_cases import per_call_markdown
+    from stamp.planner.app.bench_cases import per_call_markdown
 
     t = _trial(0, True, 0.040, 0.6)
     t["calls"] = {"knowledge_reasoning": 8, "task_planning": 2, "motion_planning": 3}

@@ -14,9 +14,9 @@ from typing import Any, Callable, Iterator, Sequence
 
 import pytest
 
-from planner.app import bench_run
-from planner.app.bench_exec import LocalExecutor, Trial, TrialResult, call_trial, local_kwargs
-from planner.app.cli import main
+from stamp.planner.app import bench_run
+from stamp.planner.app.bench_exec import LocalExecutor, Trial, TrialResult, call_trial, local_kwargs
+from stamp.planner.app.cli import main
 
 needs_ray = pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="ray is not installed (pip install 'social-tamp[ray]')")
 
@@ -79,7 +79,7 @@ def test_a_raising_trial_is_reported_locally_and_the_others_finish() -> None:
 
 @needs_ray
 def test_a_raising_trial_is_reported_on_ray_and_the_others_finish(local_ray: Any) -> None:
-    from planner.app.bench_ray import RayExecutor
+    from stamp.planner.app.bench_ray import RayExecutor
 
     ex = RayExecutor(None, 2)
     _check_raising(_by_key(ex.map_trials(json.loads, _raising_trials())))
@@ -174,7 +174,7 @@ def test_an_unreachable_ray_address_is_a_clear_error(capsys: pytest.CaptureFixtu
 
 
 def test_shipped_files_arrive_whole_and_hidden_ones_stay(tmp_path: Path) -> None:
-    from planner.app.bench_ray import pack, unpack
+    from stamp.planner.app.bench_ray import pack, unpack
 
     kb = tmp_path / "kb"
     (kb / "scenes").mkdir(parents=True)

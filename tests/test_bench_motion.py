@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from planner.app.cli import main
-from planner.app.bench_motion import target_lines
+from stamp.planner.app.cli import main
+from stamp.planner.app.bench_motion import target_lines
 
 
 def test_one_case_through_the_cli(tmp_path: Path, capsys) -> None:

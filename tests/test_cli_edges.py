@@ -12,13 +12,13 @@ from pathlib import Path
 
 import pytest
 
-from planner.app.cli import main
-from planner.app.scenario import load_scenario, scenario_paths
-from reasoner.errors import ScenarioError
-from reasoner.kb import disjoint_clashes, java_available, kb_files, parse_files
-from reasoner.knowledge import KnowledgeManager
-from reasoner.paths import kb_dir
-from reasoner.shell import KnowledgeShell
+from stamp.planner.app.cli import main
+from stamp.planner.app.scenario import load_scenario, scenario_paths
+from stamp.reasoner.errors import ScenarioError
+from stamp.reasoner.kb import disjoint_clashes, java_available, kb_files, parse_files
+from stamp.reasoner.knowledge import KnowledgeManager
+from stamp.reasoner.paths import kb_dir
+from stamp.reasoner.shell import KnowledgeShell
 
 SCENARIOS = Path(__file__).parent / "scenarios"
 
@@ -40,7 +40,7 @@ def kb_copy(tmp_path: Path) -> Path:
 # -- the banner --------------------------------------------------------------------------------
 @pytest.mark.sim
 def test_importing_the_simulator_prints_no_banner() -> None:
-    code = "import sim.bullet, sys; sys.stdout.write('ready\\n')"
+    code = "import stamp.sim.bullet, sys; sys.stdout.write('ready\\n')"
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     assert res.stdout == "ready\n" and "build time" not in res.stderr
@@ -48,7 +48,7 @@ def test_importing_the_simulator_prints_no_banner() -> None:
 
 @pytest.mark.sim
 def test_a_command_that_builds_the_scene_prints_no_banner() -> None:
-    res = subprocess.run([sys.executable, "-m", "planner.app.cli", "plan", "Could you pass me the mug?"],
+    res = subprocess.run([sys.executable, "-m", "stamp.planner.app.cli", "plan", "Could you pass me the mug?"],
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     assert "build time" not in res.stdout + res.stderr
@@ -156,7 +156,7 @@ def test_stamp_scenario_on_a_folder_with_a_readme(capsys: pytest.CaptureFixture[
 
 # -- a closed pipe -----------------------------------------------------------------------------
 def test_a_closed_pipe_is_no_error(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
-    import planner.app.cli_knowledge as ck
+    import stamp.planner.app.cli_knowledge as ck
 
     def closed(_args: object) -> int:
         raise BrokenPipeError(32, "Broken pipe")

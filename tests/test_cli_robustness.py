@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from planner.app.cli import main
-from reasoner.paths import kb_dir, rules_dir
+from stamp.planner.app.cli import main
+from stamp.reasoner.paths import kb_dir, rules_dir
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
@@ -106,7 +106,7 @@ def test_bad_sparql_gets_its_position(capsys: pytest.CaptureFixture[str]) -> Non
 
 
 def test_failure_then_success_in_the_same_process() -> None:
-    from planner.app.runtime import RunOptions, run_command
+    from stamp.planner.app.runtime import RunOptions, run_command
 
     bad = run_command("Give me a milk", RunOptions(scene="cup_table"))
     assert not bad["success"] and bad["status"] == "no_goal" and "milk" in bad["failure"]

@@ -1,4 +1,4 @@
-"""Command understanding from the ontology's words (reasoner.command)."""
+"""Command understanding from the ontology's words (stamp.reasoner.command)."""
 
 from __future__ import annotations
 
@@ -6,11 +6,11 @@ from pathlib import Path
 
 import pytest
 
-from reasoner.command import Lexicon, tokenize
-from reasoner.grammar import parse
-from reasoner.errors import CommandError
-from reasoner.kb import parse_files
-from reasoner.paths import kb_dir
+from stamp.reasoner.command import Lexicon, tokenize
+from stamp.reasoner.grammar import parse
+from stamp.reasoner.errors import CommandError
+from stamp.reasoner.kb import parse_files
+from stamp.reasoner.paths import kb_dir
 
 
 @pytest.fixture(scope="module")

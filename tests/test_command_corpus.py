@@ -11,11 +11,11 @@ from pathlib import Path
 
 import pytest
 
-from planner.app.cli import main
-from planner.app.cli_commands import CORPUS, Phrasing, check_phrasing, load_corpus
-from planner.app.data import fixture_percepts_or_none as fixture_percepts
-from reasoner.errors import ScenarioError
-from reasoner.knowledge import KnowledgeManager
+from stamp.planner.app.cli import main
+from stamp.planner.app.cli_commands import CORPUS, Phrasing, check_phrasing, load_corpus
+from stamp.planner.app.data import fixture_percepts_or_none as fixture_percepts
+from stamp.reasoner.errors import ScenarioError
+from stamp.reasoner.knowledge import KnowledgeManager
 
 PHRASINGS = load_corpus(CORPUS)
 

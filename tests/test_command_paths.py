@@ -10,11 +10,11 @@ from pathlib import Path
 
 import pytest
 
-from planner.app.cli import main
-from planner.app.cli_commands import load_corpus
-from planner.app.data import fixture_percepts_or_none as fixture_percepts
-from reasoner.knowledge import KnowledgeManager
-from reasoner.shell import KnowledgeShell
+from stamp.planner.app.cli import main
+from stamp.planner.app.cli_commands import load_corpus
+from stamp.planner.app.data import fixture_percepts_or_none as fixture_percepts
+from stamp.reasoner.knowledge import KnowledgeManager
+from stamp.reasoner.shell import KnowledgeShell
 
 CORPUS = {(p.scene, p.text): p for p in load_corpus()}
 CASES = [
@@ -42,7 +42,7 @@ def shell_goal(km: KnowledgeManager, scene: str, text: str, percepts: object) ->
 @pytest.mark.sim
 @pytest.mark.parametrize("scene, text", CASES, ids=[t for _, t in CASES])
 def test_plan_and_shell_give_the_corpus_goal(tmp_path: Path, scene: str, text: str) -> None:
-    from planner.app.runtime import RunOptions, live_percepts
+    from stamp.planner.app.runtime import RunOptions, live_percepts
 
     want = corpus_goal(scene, text)
     out = tmp_path / "plan.json"
@@ -57,7 +57,7 @@ def test_plan_and_shell_give_the_corpus_goal(tmp_path: Path, scene: str, text: s
 @pytest.mark.slow
 @pytest.mark.motion
 def test_run_gives_the_corpus_goal_and_delivers() -> None:
-    from planner.app.runtime import RunOptions, run_command
+    from stamp.planner.app.runtime import RunOptions, run_command
 
     scene, text = CASES[0]
     outcome = run_command(text, RunOptions(scene=scene))

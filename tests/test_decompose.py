@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from test_task import problem
 
-from planner.decompose import decompose
-from planner.task import plan
+from stamp.planner.decompose import decompose
+from stamp.planner.task import plan
 
 
 def prims(name: str, constraints: list[str] = []) -> list:
@@ -93,7 +93,7 @@ def test_reaching_into_the_fridge_checks_its_door_open_and_nothing_in_front() ->
 def test_away_from_the_open_fridge_the_robot_drives_there_and_relocates_with_the_free_hand() -> None:
     from test_task import problem as fixture
 
-    from planner.task import plan as make_plan
+    from stamp.planner.task import plan as make_plan
 
     init, goal, facts = fixture("kitchen_fridge_replan")
     init = [f for f in init if not f.startswith("inWorkspace")]  # the robot is not at the fridge yet

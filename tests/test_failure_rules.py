@@ -8,9 +8,9 @@ from test_recovery import HOLD, REACH, SEEN, mug
 from test_system import FakePlanner, FakeWorld
 from test_task import problem
 
-from planner.decompose import decompose
-from planner.system import PrimitiveAction, failure_facts, motion_failure_facts
-from planner.task import plan
+from stamp.planner.decompose import decompose
+from stamp.planner.system import PrimitiveAction, failure_facts, motion_failure_facts
+from stamp.planner.task import plan
 
 
 def _reach_blocked(n: int, blockers: tuple[str, ...], stance=(0.0, 0.0, 0.0)) -> list[str]:
@@ -103,7 +103,7 @@ def test_a_plan_revised_for_what_an_action_revealed_spends_no_retry() -> None:
             return out
 
     from test_system import FakeKnowledge
-    from planner.system import SystemManager
+    from stamp.planner.system import SystemManager
 
     world = RevealingWorld(atoms={"emptyHand(right_hand)"})
     sm = SystemManager(FakeKnowledge(world, goal=("graspedBy(right_hand,obj_cup)",)), RevealingPlanner(), Robot(world),

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from planner import fast_downward as fdw
-from planner.app.bench_planning import fd_summary, scaling
+from stamp.planner import fast_downward as fdw
+from stamp.planner.app.bench_planning import fd_summary, scaling
 
 
 def _script(path: Path, body: str) -> str:

@@ -10,9 +10,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from planner.app.scenario import load_scenario
-from reasoner.errors import StampError
-from reasoner.knowledge import KnowledgeManager
+from stamp.planner.app.scenario import load_scenario
+from stamp.reasoner.errors import StampError
+from stamp.reasoner.knowledge import KnowledgeManager
 
 FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 WORDS = ["give", "me", "a", "the", "cup", "coffee", "milk", "juice", "please", "some", "can", "i", "have", "mug",

@@ -1,4 +1,4 @@
-"""The command grammar (reasoner.grammar): everyday phrasings, adjectives, places, refusals."""
+"""The command grammar (stamp.reasoner.grammar): everyday phrasings, adjectives, places, refusals."""
 
 from __future__ import annotations
 
@@ -6,13 +6,13 @@ from pathlib import Path
 
 import pytest
 
-from reasoner.command import Lexicon
-from reasoner.grammar import parse, understand
-from reasoner.errors import CommandError, GoalError
-from reasoner.kb import parse_files
-from reasoner.knowledge import KnowledgeManager
-from reasoner.paths import kb_dir
-from reasoner.words import forms, harmless, suggest
+from stamp.reasoner.command import Lexicon
+from stamp.reasoner.grammar import parse, understand
+from stamp.reasoner.errors import CommandError, GoalError
+from stamp.reasoner.kb import parse_files
+from stamp.reasoner.knowledge import KnowledgeManager
+from stamp.reasoner.paths import kb_dir
+from stamp.reasoner.words import forms, harmless, suggest
 
 
 @pytest.fixture(scope="module")

@@ -8,14 +8,14 @@ import math
 import numpy as np
 import pytest
 
-from planner.app.bench_motion import scene_spec
-from planner.motion.manager import BehaviorManager
-from sim.perception import world_view
-from planner.motion.stand import HANDOVER_M
-from planner.motion.message import AffordanceMsg, ObjectMsg, Pose6D, WorldView, build_message, free_handle
-from planner.app.runtime import RunOptions, knowledge_manager, run_command
-from sim.types import SceneSpec
-from sim.world import World
+from stamp.planner.app.bench_motion import scene_spec
+from stamp.planner.motion.manager import BehaviorManager
+from stamp.sim.perception import world_view
+from stamp.planner.motion.stand import HANDOVER_M
+from stamp.planner.motion.message import AffordanceMsg, ObjectMsg, Pose6D, WorldView, build_message, free_handle
+from stamp.planner.app.runtime import RunOptions, knowledge_manager, run_command
+from stamp.sim.types import SceneSpec
+from stamp.sim.world import World
 
 from motion_steps import step as _step
 
@@ -182,10 +182,10 @@ def test_a_grasp_is_kept_only_if_the_handover_after_the_drive_can_follow(cup_wor
     from dataclasses import replace as _replace
     from itertools import islice
 
-    from planner.motion.approach import floor_under, holdable_parts
-    from planner.motion.followup import after_drive, handover_follows
-    from planner.motion.samplers import grasps
-    from planner.motion.skills import arm_joints
+    from stamp.planner.motion.approach import floor_under, holdable_parts
+    from stamp.planner.motion.followup import after_drive, handover_follows
+    from stamp.planner.motion.samplers import grasps
+    from stamp.planner.motion.skills import arm_joints
 
     w = cup_world
     bm = BehaviorManager(w)

@@ -10,13 +10,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 import rdflib
 
-from reasoner.checks import check_kb
-from reasoner.errors import KBError
-from reasoner.facts import (
+from stamp.reasoner.checks import check_kb
+from stamp.reasoner.errors import KBError
+from stamp.reasoner.facts import (
     class_constant, class_iri, class_local, individual_constant, individual_iri, individual_local, translate,
 )
-from reasoner.kb import STAMP, check_consistency, java_available, load_kb, parse_files, scene_names
-from reasoner.paths import kb_dir
+from stamp.reasoner.kb import STAMP, check_consistency, java_available, load_kb, parse_files, scene_names
+from stamp.reasoner.paths import kb_dir
 
 KB = kb_dir()
 SCENES = ["cup_table", "drinks_table", "kitchen_fridge"]

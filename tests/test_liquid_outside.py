@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from test_sim_world import spec
 
-from planner.app.metrics import pour_metrics
-from sim import liquid
-from sim.world import World
+from stamp.planner.app.metrics import pour_metrics
+from stamp.sim import liquid
+from stamp.sim.world import World
 
 
 def test_drops_on_the_table_are_counted_apart_from_spill_off_it() -> None:

@@ -8,12 +8,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from planner.motion.manager import BehaviorManager
-from sim.perception import world_view
-from planner.motion.message import build_message
-from planner.app.bench_motion import scene_spec
-from sim.types import BASE_JOINTS, SceneSpec
-from sim.world import World
+from stamp.planner.motion.manager import BehaviorManager
+from stamp.sim.perception import world_view
+from stamp.planner.motion.message import build_message
+from stamp.planner.app.bench_motion import scene_spec
+from stamp.sim.types import BASE_JOINTS, SceneSpec
+from stamp.sim.world import World
 
 _SPECS: dict[str, SceneSpec] = {}
 

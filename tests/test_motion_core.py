@@ -10,9 +10,9 @@ import pybullet_data
 import pytest
 from pybullet_utils.bullet_client import BulletClient
 
-from planner.motion.ompl_backend import JointSpace, PlanOptions, plan_joints, plan_se2
-from planner.motion.timing import time_parameterize
-from sim.collision import make_body_validity_fn
+from stamp.planner.motion.ompl_backend import JointSpace, PlanOptions, plan_joints, plan_se2
+from stamp.planner.motion.timing import time_parameterize
+from stamp.sim.collision import make_body_validity_fn
 
 JOINTS = tuple(f"lbr_iiwa_joint_{i}" for i in range(1, 8))
 START = (-1.2, 0.6, 0.0, -1.0, 0.0, 0.8, 0.0)

@@ -7,10 +7,10 @@ import math
 
 import pytest
 
-from planner.app.bench_motion import scene_spec
-from planner.motion.manager import BehaviorManager
-from sim.perception import world_view
-from sim.world import World
+from stamp.planner.app.bench_motion import scene_spec
+from stamp.planner.motion.manager import BehaviorManager
+from stamp.sim.perception import world_view
+from stamp.sim.world import World
 
 from motion_steps import step as _step
 
@@ -70,7 +70,7 @@ def test_relocate_the_juice_then_take_the_milk_out(fridge):
 
 
 def _states(w: World) -> tuple[str, ...]:
-    from planner.app.runtime import knowledge_manager
+    from stamp.planner.app.runtime import knowledge_manager
 
     return knowledge_manager().infer_states("kitchen_fridge", [f"{f}" for f in w.perceive().facts]).states
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from planner.motion.registry import BEHAVIORS, behavior_of, get_behavior
-from reasoner.errors import StampError
-from planner.motion.message import AffordanceMsg, ObjectMsg, Pose6D, WorldView, build_message, parse_constraints
+from stamp.planner.motion.registry import BEHAVIORS, behavior_of, get_behavior
+from stamp.reasoner.errors import StampError
+from stamp.planner.motion.message import AffordanceMsg, ObjectMsg, Pose6D, WorldView, build_message, parse_constraints
 
 
 def _obj(name: str, xyz, static: bool = False, affs=()) -> ObjectMsg:

@@ -8,14 +8,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from planner.app.bench_motion import scene_spec
-from planner.motion.geometry import matrix_from_quat, matrix_from_rpy
-from planner.motion.manager import BehaviorManager
-from sim.perception import world_view
-from planner.motion.message import build_message
-from planner.motion.pour import (FLOW_SLOW, FLOW_TILT, POUR_BACK, POUR_TILT, PRE_TILT, TiltGeometry, clearance, flow_weights,
+from stamp.planner.app.bench_motion import scene_spec
+from stamp.planner.motion.geometry import matrix_from_quat, matrix_from_rpy
+from stamp.planner.motion.manager import BehaviorManager
+from stamp.sim.perception import world_view
+from stamp.planner.motion.message import build_message
+from stamp.planner.motion.pour import (FLOW_SLOW, FLOW_TILT, POUR_BACK, POUR_TILT, PRE_TILT, TiltGeometry, clearance, flow_weights,
                                  pour_frames, steady, tilts)
-from sim.world import World
+from stamp.sim.world import World
 
 
 def test_clearance_shrinks_as_the_container_tips():
@@ -75,7 +75,7 @@ def test_a_carton_tipped_in_the_hand_tilts_from_upright_towards_its_spout():
         op = np.asarray(src.pose.xyz)
         lip_t = op + r1 @ r0.T @ (lip_w - op)
         m_t = r1 @ r0.T @ matrix_from_quat(tool[1])
-        from planner.motion.geometry import quat_from_matrix
+        from stamp.planner.motion.geometry import quat_from_matrix
 
         tool_t = (tuple(op + r1 @ r0.T @ (np.asarray(tool[0]) - op)), quat_from_matrix(m_t))
         geo = TiltGeometry.of(tipped, lip_t, top, 0.04, tool_t)

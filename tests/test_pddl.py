@@ -7,9 +7,9 @@ from pathlib import Path
 import pytest
 from test_task import CASES, problem
 
-from planner import pddl
-from planner.app.kitchen_gen import kitchen
-from planner.task import plan
+from stamp.planner import pddl
+from stamp.planner.app.kitchen_gen import kitchen
+from stamp.planner.task import plan
 
 
 def cross_check(tmp_path: Path, init: list[str], goal: list[str], facts: list[str]) -> None:

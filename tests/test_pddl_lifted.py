@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 from test_task import problem
 
-from planner.actions import ground_library
-from planner.app.kitchen_gen import kitchen
-from planner.pddl_lifted import lifted_domain, write_lifted
+from stamp.planner.actions import ground_library
+from stamp.planner.app.kitchen_gen import kitchen
+from stamp.planner.pddl_lifted import lifted_domain, write_lifted
 
 needs_translator = pytest.mark.skipif(
     importlib.util.find_spec("fast_downward") is None, reason="fast-downward-translate (PyPI) not installed"

@@ -1,4 +1,4 @@
-"""sim.perception: percept facts of the built scenes, and the states the reasoner infers from them."""
+"""stamp.sim.perception: percept facts of the built scenes, and the states the reasoner infers from them."""
 
 from __future__ import annotations
 
@@ -7,10 +7,10 @@ import math
 
 import pytest
 
-from reasoner.paths import kb_dir
-from reasoner.scene import load_scene_graph, scene_description
-from sim.types import Percepts, SceneSpec
-from sim.world import World
+from stamp.reasoner.paths import kb_dir
+from stamp.reasoner.scene import load_scene_graph, scene_description
+from stamp.sim.types import Percepts, SceneSpec
+from stamp.sim.world import World
 
 pytestmark = pytest.mark.sim
 
@@ -35,7 +35,7 @@ def one(p: Percepts, name: str, *prefix: object) -> tuple:
 
 @functools.lru_cache(maxsize=None)
 def states(scene: str) -> frozenset[str]:
-    km_mod = pytest.importorskip("reasoner.knowledge")
+    km_mod = pytest.importorskip("stamp.reasoner.knowledge")
     km = km_mod.KnowledgeManager(kb_dir=kb_dir())
     return frozenset(km.infer_states(scene, [str(f) for f in percepts(scene).facts]).states)
 
@@ -112,7 +112,7 @@ def test_reasoner_infers_the_initial_states_of_the_cases() -> None:
 def test_scene_fact_extends_the_persons_hand() -> None:
     import rdflib
 
-    from reasoner.kb import STAMP
+    from stamp.reasoner.kb import STAMP
 
     g = load_scene_graph(kb_dir(), "cup_table")
     g.add((STAMP.obj_human, STAMP.extendsHand, rdflib.Literal("right")))
@@ -122,6 +122,6 @@ def test_scene_fact_extends_the_persons_hand() -> None:
     shoulder = one(p, "person_shoulder", "obj_human", "right")[2:]
     assert math.hypot(hand[0] - shoulder[0], hand[1] - shoulder[1]) > 400  # held out toward the table
     assert hand[2] > shoulder[2] - 450
-    km_mod = pytest.importorskip("reasoner.knowledge")
+    km_mod = pytest.importorskip("stamp.reasoner.knowledge")
     inferred = km_mod.KnowledgeManager(kb_dir=kb_dir()).infer_states("cup_table", [str(f) for f in p.facts]).states
     assert "handExtended(obj_human,right)" in inferred

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from reasoner.errors import CommandError, FactError, GoalError, RuleError
-from reasoner.knowledge import KnowledgeManager, explain, read_facts
-from reasoner.paths import rules_dir
+from stamp.reasoner.errors import CommandError, FactError, GoalError, RuleError
+from stamp.reasoner.knowledge import KnowledgeManager, explain, read_facts
+from stamp.reasoner.paths import rules_dir
 
 HERE = Path(__file__).parent
 FIXTURES = HERE / "fixtures" / "percepts"
@@ -51,7 +51,7 @@ def copied_rules(tmp_path: Path) -> Path:
 
 
 def test_inference_rules_ground_without_warnings() -> None:
-    from reasoner.solver import Session
+    from stamp.reasoner.solver import Session
 
     s = Session([rules_dir() / n for n in ("states.lp", "goals.lp", "social.lp")])
     s.ground()

@@ -1,4 +1,4 @@
-"""reasoner.solver: the clingo Session (errors with file:line:col, facts, parts, externals, results)."""
+"""stamp.reasoner.solver: the clingo Session (errors with file:line:col, facts, parts, externals, results)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from reasoner.errors import FactError, RuleError
-from reasoner.solver import Session, SolverMessage, parse_fact, parse_files
+from stamp.reasoner.errors import FactError, RuleError
+from stamp.reasoner.solver import Session, SolverMessage, parse_fact, parse_files
 
 
 def write(tmp_path: Path, name: str, text: str) -> Path:

@@ -8,9 +8,9 @@ from typing import Any, Sequence
 from test_system import STEPS, FakePlanner, FakeWorld, machine
 from test_task import problem
 
-from planner.decompose import decompose
-from planner.system import Beliefs, TaskPlanResult, failure_facts
-from planner.task import plan
+from stamp.planner.decompose import decompose
+from stamp.planner.system import Beliefs, TaskPlanResult, failure_facts
+from stamp.planner.task import plan
 
 HOLD = "hold_object(right_hand,obj_mug,obj_table)"
 REACH = "approach_arm(right_hand,obj_mug,obj_table)"
@@ -26,7 +26,7 @@ def mug(feedback: Sequence[str] = ()) -> tuple[list[str], list[str]]:
 
 
 def reach_failed(n: int, seen: Sequence[str] = SEEN) -> list[str]:
-    from planner.system import PrimitiveAction
+    from stamp.planner.system import PrimitiveAction
 
     a = PrimitiveAction("approach_arm", ("right_hand", "obj_mug", "obj_table"), "ApproachToObject", (), compound=HOLD)
     return failure_facts(n, "motion", a, "goal in collision", seen)
@@ -70,7 +70,7 @@ def test_the_same_failure_twice_in_a_changed_world_is_tried_again() -> None:
 
 
 def test_precondition_failures_change_nothing_by_themselves() -> None:
-    from planner.system import PrimitiveAction
+    from stamp.planner.system import PrimitiveAction
 
     a = PrimitiveAction("approach_arm", ("right_hand", "obj_mug", "obj_table"), "ApproachToObject", (), compound=HOLD)
     twice = failure_facts(1, "precondition", a, "does not hold", SEEN) + failure_facts(2, "precondition", a, "x", SEEN)
@@ -113,7 +113,7 @@ def test_a_motion_failure_is_recorded_with_its_reason() -> None:
 
 
 def test_after_a_failed_command_the_next_command_in_the_same_process_succeeds() -> None:
-    from planner.app.runtime import RunOptions, run_command
+    from stamp.planner.app.runtime import RunOptions, run_command
 
     # the cup slips right after the grasp and no retry is allowed: the command fails mid-way
     failed: dict[str, Any] = run_command("Give me a cup", RunOptions(faults={"kind": "grasp_slip", "before": "approach_base"},
@@ -127,7 +127,7 @@ def test_after_a_failed_command_the_next_command_in_the_same_process_succeeds() 
 def test_when_nothing_is_left_the_planner_says_what_it_would_not_plan_again() -> None:
     init, goal, facts = problem("cup_table")
     for hand in ("right_hand", "left_hand"):
-        from planner.system import PrimitiveAction
+        from stamp.planner.system import PrimitiveAction
 
         a = PrimitiveAction("approach_arm", (hand, "obj_mug", "obj_table"), "ApproachToObject", (),
                             compound=f"hold_object({hand},obj_mug,obj_table)")

@@ -9,10 +9,10 @@ from types import SimpleNamespace
 
 import pytest
 
-from planner.actions import predicate_names, rule_file
-from planner.app.runtime import KnowledgePort, PlannerPort
-from reasoner.errors import RuleError
-from reasoner.paths import rules_dir
+from stamp.planner.actions import predicate_names, rule_file
+from stamp.planner.app.runtime import KnowledgePort, PlannerPort
+from stamp.reasoner.errors import RuleError
+from stamp.reasoner.paths import rules_dir
 
 
 class CountingKM:

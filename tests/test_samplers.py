@@ -8,12 +8,12 @@ import math
 
 import numpy as np
 
-from planner.motion.geometry import matrix_from_rpy
-from planner.motion.message import AffordanceMsg, Pose6D
-from planner.motion.samplers import FLOOR_CLEARANCE, _corners, grasps, placements, stances
-from sim.types import HandGeometry
+from stamp.planner.motion.geometry import matrix_from_rpy
+from stamp.planner.motion.message import AffordanceMsg, Pose6D
+from stamp.planner.motion.samplers import FLOOR_CLEARANCE, _corners, grasps, placements, stances
+from stamp.sim.types import HandGeometry
 
-# the gripper of sim/assets/robot (sim.robot.Robot.hand_geometry reads the same off the model)
+# the gripper of sim/assets/robot (stamp.sim.robot.Robot.hand_geometry reads the same off the model)
 HAND = HandGeometry(0.102, (((0.0, -0.056, -0.009), (0.025, 0.01, 0.06)), ((0.0, 0.056, -0.009), (0.025, 0.01, 0.06))),
                     ((0.0, 0.0, -0.06), (0.05, 0.12, 0.04)))
 SHOULDER = (0.05, -0.22, 1.05)

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from planner.app.scenario import check_expectations, load_scenario
-from reasoner.errors import ScenarioError
+from stamp.planner.app.scenario import check_expectations, load_scenario
+from stamp.reasoner.errors import ScenarioError
 
 GOOD = """
 case = 4

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from planner.app.scenario import run_scenario_file
-from planner.app.scenario import discover, load_scenario
+from stamp.planner.app.scenario import run_scenario_file
+from stamp.planner.app.scenario import discover, load_scenario
 
 FILES = discover(Path(__file__).parent / "scenarios")
 

@@ -1,4 +1,4 @@
-"""reasoner.scene: the knowledge base's scenes as the simulator's scene dicts."""
+"""stamp.reasoner.scene: the knowledge base's scenes as the simulator's scene dicts."""
 
 from __future__ import annotations
 
@@ -8,11 +8,11 @@ from pathlib import Path
 import pytest
 import rdflib
 
-from reasoner.errors import KBError
-from reasoner.kb import STAMP, scene_names
-from reasoner.paths import kb_dir
-from reasoner.scene import load_scene_graph, scene_description
-from sim.types import SceneSpec
+from stamp.reasoner.errors import KBError
+from stamp.reasoner.kb import STAMP, scene_names
+from stamp.reasoner.paths import kb_dir
+from stamp.reasoner.scene import load_scene_graph, scene_description
+from stamp.sim.types import SceneSpec
 
 SCENES = ("cup_table", "drinks_table", "kitchen_fridge")
 

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from planner.app.cli import main
-from reasoner.knowledge import KnowledgeManager, read_facts
-from reasoner.paths import rules_dir
-from reasoner.shell import KnowledgeShell
+from stamp.planner.app.cli import main
+from stamp.reasoner.knowledge import KnowledgeManager, read_facts
+from stamp.reasoner.paths import rules_dir
+from stamp.reasoner.shell import KnowledgeShell
 
 FIXTURES = Path(__file__).parent / "fixtures" / "percepts"
 

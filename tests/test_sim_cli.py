@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.app.cli import main
+from stamp.planner.app.cli import main
 
 pytestmark = pytest.mark.sim
 

@@ -1,4 +1,4 @@
-"""sim.execute and sim.liquid: scripted grasps and pours with honest physics (IK + follow, no planner)."""
+"""stamp.sim.execute and stamp.sim.liquid: scripted grasps and pours with honest physics (IK + follow, no planner)."""
 
 from __future__ import annotations
 
@@ -8,11 +8,11 @@ from typing import Sequence
 
 import pytest
 
-from reasoner.paths import kb_dir
-from reasoner.scene import load_scene_graph, scene_description
-from sim import bullet
-from sim.types import ARM_JOINTS, BASE_JOINTS, ExecResult, JointTrajectory, SceneSpec
-from sim.world import World
+from stamp.reasoner.paths import kb_dir
+from stamp.reasoner.scene import load_scene_graph, scene_description
+from stamp.sim import bullet
+from stamp.sim.types import ARM_JOINTS, BASE_JOINTS, ExecResult, JointTrajectory, SceneSpec
+from stamp.sim.world import World
 
 pytestmark = pytest.mark.sim
 HAND = "right_hand"

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from test_sim_world import spec
 
-from sim import render
-from sim.world import World
+from stamp.sim import render
+from stamp.sim.world import World
 
 SIZE = (160, 120)
 

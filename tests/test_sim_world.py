@@ -1,4 +1,4 @@
-"""sim.world: scenes build headless, the robot model, IK, state snapshots, people, doors, pictures."""
+"""stamp.sim.world: scenes build headless, the robot model, IK, state snapshots, people, doors, pictures."""
 
 from __future__ import annotations
 
@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reasoner.paths import kb_dir
-from reasoner.scene import load_scene_graph, scene_description
-from sim.errors import SimError
-from sim.types import ARM_JOINTS, BASE_JOINTS, FINGER_JOINTS, TOOL_LINKS, WAIST_JOINTS, SceneSpec
-from sim.world import World
+from stamp.reasoner.paths import kb_dir
+from stamp.reasoner.scene import load_scene_graph, scene_description
+from stamp.sim.errors import SimError
+from stamp.sim.types import ARM_JOINTS, BASE_JOINTS, FINGER_JOINTS, TOOL_LINKS, WAIST_JOINTS, SceneSpec
+from stamp.sim.world import World
 
 pytestmark = pytest.mark.sim
 SCENES = ("cup_table", "drinks_table", "kitchen_fridge")

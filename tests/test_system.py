@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
-from planner.system import (
+from stamp.planner.system import (
     ALLOWED,
     Beliefs,
     ExecOutcome,
@@ -15,7 +15,7 @@ from planner.system import (
     TaskPlanResult,
     TaskState,
 )
-from reasoner.errors import StampError
+from stamp.reasoner.errors import StampError
 
 
 @dataclass

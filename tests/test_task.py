@@ -6,11 +6,11 @@ from pathlib import Path
 
 import pytest
 
-from planner.actions import ground_library
-from planner.app.kitchen_gen import kitchen
-from planner.task import Limits, plan, split_problem
-from planner.types import PlanStatus
-from reasoner.knowledge import read_facts
+from stamp.planner.actions import ground_library
+from stamp.planner.app.kitchen_gen import kitchen
+from stamp.planner.task import Limits, plan, split_problem
+from stamp.planner.types import PlanStatus
+from stamp.reasoner.knowledge import read_facts
 
 FIX = Path(__file__).parent / "fixtures" / "task"
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from planner.app.bench_planning import run_bench
+from stamp.planner.app.bench_planning import run_bench
 
 
 def test_bench_json(tmp_path: Path) -> None:

@@ -8,12 +8,12 @@ from pathlib import Path
 import pytest
 from test_task import simulate
 
-from planner import pddl
-from planner.app.data import fixture_percepts
-from planner.symbolic import planning_inputs
-from planner.decompose import decompose
-from planner.task import plan
-from reasoner.knowledge import KnowledgeManager
+from stamp.planner import pddl
+from stamp.planner.app.data import fixture_percepts
+from stamp.planner.symbolic import planning_inputs
+from stamp.planner.decompose import decompose
+from stamp.planner.task import plan
+from stamp.reasoner.knowledge import KnowledgeManager
 
 SCEN = Path(__file__).resolve().parent / "scenarios"
 FILES = sorted(SCEN.glob("case*.toml"))

@@ -8,11 +8,11 @@ from pathlib import Path
 
 from test_task import simulate
 
-from planner import pddl
-from planner.app.cli import main
-from planner.app.data import fixture_percepts
-from planner.symbolic import plan_command, planning_inputs
-from reasoner.knowledge import KnowledgeManager
+from stamp.planner import pddl
+from stamp.planner.app.cli import main
+from stamp.planner.app.data import fixture_percepts
+from stamp.planner.symbolic import plan_command, planning_inputs
+from stamp.reasoner.knowledge import KnowledgeManager
 
 SCEN = Path(__file__).resolve().parent / "scenarios"
 PERCEPTS = Path(__file__).resolve().parent / "fixtures" / "percepts"

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from planner.actions import load_schemas
-from planner.rules_check import check_actions
-from reasoner.errors import RuleError
+from stamp.planner.actions import load_schemas
+from stamp.planner.rules_check import check_actions
+from stamp.reasoner.errors import RuleError
 
 RULES = Path(__file__).resolve().parent.parent / "rules"
 

@@ -1,7 +1,7 @@
 """``stamp bench cases``: the paper's Table 2, ours beside the paper's.
 
 Each trial runs one case end to end in its own PyBullet client (on a local process or a Ray
-task, ``planner.app.bench_exec``) with seeded, randomized poses; the table gives success rates and mean/median module times, the targets of
+task, ``stamp.planner.app.bench_exec``) with seeded, randomized poses; the table gives success rates and mean/median module times, the targets of
 issue 7 are checked and printed, and the result is saved as JSON, Markdown, CSV and a PNG chart.
 """
 
@@ -15,10 +15,10 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
-from planner.app.bench_exec import Shipped, Trial
-from planner.app.bench_run import BenchSpec, run_bench, write_json
-from planner.app.data import scenarios_dir
-from reasoner.errors import StampError
+from stamp.planner.app.bench_exec import Shipped, Trial
+from stamp.planner.app.bench_run import BenchSpec, run_bench, write_json
+from stamp.planner.app.data import scenarios_dir
+from stamp.reasoner.errors import StampError
 
 SCENARIOS = scenarios_dir()
 
@@ -67,8 +67,8 @@ def machine() -> dict[str, Any]:
 def _trial(case: int, seed: int, scenario: str, randomize: float, kb: str | None, rules: str | None,
            spread: str = "default") -> dict[str, Any]:
     """One seeded run of a case's scenario file (a task's outcome, module times, calls and metrics)."""
-    from planner.app.runtime import RunOptions, run_command
-    from planner.app.scenario import load_scenario
+    from stamp.planner.app.runtime import RunOptions, run_command
+    from stamp.planner.app.scenario import load_scenario
 
     sc = load_scenario(scenario)
     opts = RunOptions(scene=sc.scene, context=sc.context, seed=seed, kb=kb, rules=rules, randomize=randomize, spread=spread)
@@ -88,8 +88,8 @@ def _raised(trial: Trial, reason: str) -> dict[str, Any]:
 
 def case_trials(args: argparse.Namespace, cases: Sequence[int]) -> list[Trial]:
     """Seeds 0..trials-1 of each case (seed-major), with the case's scenario file and the kb and rules folders to ship."""
-    from planner.app.scenario import find_case
-    from reasoner.paths import kb_dir, rules_dir
+    from stamp.planner.app.scenario import find_case
+    from stamp.reasoner.paths import kb_dir, rules_dir
 
     kb, rules = Shipped(str(kb_dir(args.kb))), Shipped(str(rules_dir(args.rules)))
     files = {c: Shipped(str(find_case(SCENARIOS, c).path)) for c in cases}
@@ -199,7 +199,7 @@ def save_chart(rows: list[dict[str, Any]], path: Path) -> None:
 
 def _report(args: argparse.Namespace, cases: Sequence[int], t0: float) -> Callable[[list[dict[str, Any]]], dict[str, Any]]:
     """The bench's JSON object from the finished trials (a case with none yet has no row)."""
-    from sim.types import SPREADS
+    from stamp.sim.types import SPREADS
 
     def report(records: list[dict[str, Any]]) -> dict[str, Any]:
         rows = [_summary(c, [r for r in records if r["case"] == c]) for c in cases if any(r["case"] == c for r in records)]
@@ -225,7 +225,7 @@ def _write_outputs(out: Path, rows: list[dict[str, Any]], md: str) -> None:
 
 
 def bench_cases(args: argparse.Namespace) -> int:
-    from sim.types import SPREADS
+    from stamp.sim.types import SPREADS
 
     cases = parse_cases(args.cases)
     if args.trials < 1 or args.jobs < 1:

@@ -1,4 +1,4 @@
-"""Where a bench's trials run: local processes (the default) or a Ray cluster (``planner.app.bench_ray``).
+"""Where a bench's trials run: local processes (the default) or a Ray cluster (``stamp.planner.app.bench_ray``).
 
 A bench describes its trials as :class:`Trial` values (a key that names the trial in the JSON,
 keyword arguments for the trial function) and hands them with the function to an executor's
@@ -18,7 +18,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Protocol, Sequence
 
-from reasoner.errors import StampError
 
 EXECUTORS = ("local", "ray")
 
@@ -115,21 +114,6 @@ class LocalExecutor:
                 for proc in list(getattr(self._pool, "_processes", {}).values()):
                     proc.terminate()
         self._pool.shutdown(wait=False, cancel_futures=True)
-
-
-def make_executor(args: argparse.Namespace) -> Executor:
-    """The executor the command line asks for; Ray is imported only when it is asked for."""
-    name = getattr(args, "executor", None) or "local"
-    jobs = getattr(args, "jobs", 1)
-    if jobs < 1:
-        raise StampError("--jobs must be at least 1")
-    if name == "ray":
-        from planner.app.bench_ray import RayExecutor
-
-        return RayExecutor(getattr(args, "address", None), jobs)
-    if getattr(args, "address", None):
-        raise StampError("--address is for --executor ray")
-    return LocalExecutor(jobs)
 
 
 def add_executor_args(p: argparse.ArgumentParser, jobs: int) -> None:

@@ -3,7 +3,7 @@
 The faults are the scenario files ``tests/scenarios/fault_*.toml`` and, so that every fault kind is
 reported, the pending ones in ``tests/scenarios/pending/`` (marked ``pending``); each names its
 fault kind in ``[faults]``. A trial passes when the scenario's expectations hold for that seed.
-The trials run on the executor of ``planner.app.bench_exec`` (local processes or Ray).
+The trials run on the executor of ``stamp.planner.app.bench_exec`` (local processes or Ray).
 """
 
 from __future__ import annotations
@@ -13,11 +13,11 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-from planner.app.bench_cases import SCENARIOS, machine
-from planner.app.bench_exec import Shipped, Trial
-from planner.app.bench_run import BenchSpec, run_bench, write_json
-from planner.app.scenario import load_scenario, run_scenario_file
-from reasoner.errors import StampError
+from stamp.planner.app.bench_cases import SCENARIOS, machine
+from stamp.planner.app.bench_exec import Shipped, Trial
+from stamp.planner.app.bench_run import BenchSpec, run_bench, write_json
+from stamp.planner.app.scenario import load_scenario, run_scenario_file
+from stamp.reasoner.errors import StampError
 
 
 def _trial(path: str, seed: int, kb: str | None, rules: str | None) -> dict[str, Any]:
@@ -39,7 +39,7 @@ def fault_files() -> list[Path]:
 
 def fault_trials(args: argparse.Namespace, files: list[Path]) -> list[Trial]:
     """Seeds 0..trials-1 of each fault file (seed-major), each with the kb and rules folders it uses, to ship."""
-    from reasoner.paths import kb_dir, rules_dir
+    from stamp.reasoner.paths import kb_dir, rules_dir
 
     shipped = {}
     for f in files:

@@ -5,8 +5,8 @@ Each trial runs a paper case end to end through the system (its scenario file
 re-plans come from the ontology and the rules, as in ``stamp run``. At every GetMotion the same
 message in the same state is planned twice, by the behavior manager (straight line first, ordered
 candidates) and by the baseline (RRTConnect only, candidates as generated); the behavior
-manager's plan is the one executed. The trials run on the bench executor (``planner.app.bench_exec``:
-local processes or Ray) and are gathered by ``planner.app.bench_run``. Reported per case: median/p90 of the summed motion planning
+manager's plan is the one executed. The trials run on the bench executor (``stamp.planner.app.bench_exec``:
+local processes or Ray) and are gathered by ``stamp.planner.app.bench_run``. Reported per case: median/p90 of the summed motion planning
 time, collision checks per second, the rate of successful planner queries and of whole runs.
 """
 
@@ -17,7 +17,7 @@ import platform
 import statistics
 from typing import Any, Sequence
 
-from planner.app.data import scenarios_dir
+from stamp.planner.app.data import scenarios_dir
 
 SCENARIOS = scenarios_dir()
 CASES = tuple(range(1, 9))  # the paper's cases, each with its scenario file
@@ -25,9 +25,9 @@ CASES = tuple(range(1, 9))  # the paper's cases, each with its scenario file
 
 def scene_spec(scene: str) -> Any:
     """The SceneSpec of a knowledge-base scene (scene_description keeps a repeatable order)."""
-    from reasoner.paths import kb_dir
-    from reasoner.scene import load_scene_graph, scene_description
-    from sim.types import SceneSpec
+    from stamp.reasoner.paths import kb_dir
+    from stamp.reasoner.scene import load_scene_graph, scene_description
+    from stamp.sim.types import SceneSpec
 
     return SceneSpec.from_dict(scene_description(load_scene_graph(kb_dir(), scene), scene))
 
@@ -36,8 +36,8 @@ def run_trial(case: int, seed: int, randomize: float = 1.0, scenario: str | None
               kb: str | None = None, rules: str | None = None) -> dict[str, Any]:
     """One seeded run of a case: per side (stamp, baseline) planning time, checks, queries, success."""
     # the whole system drives the trial (a lazy import: the behavior manager does not need it)
-    from planner.app.runtime import RunOptions, run_command
-    from planner.app.scenario import find_case, load_scenario
+    from stamp.planner.app.runtime import RunOptions, run_command
+    from stamp.planner.app.scenario import find_case, load_scenario
 
     sc = load_scenario(scenario) if scenario else find_case(SCENARIOS, case)
     out = run_command(sc.command, RunOptions(scene=sc.scene, context=tuple(sc.context), seed=seed, kb=kb, rules=rules,

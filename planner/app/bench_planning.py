@@ -19,9 +19,9 @@ import tomllib
 from pathlib import Path
 from typing import Any, Sequence
 
-from planner import fast_downward as fdw, pddl
-from planner.app.kitchen_gen import kitchen
-from planner.task import plan
+from stamp.planner import fast_downward as fdw, pddl
+from stamp.planner.app.kitchen_gen import kitchen
+from stamp.planner.task import plan
 
 SIZES = (10, 50, 100, 200)
 DEPTHS = (0, 1, 2, 3, 4, 5)
@@ -61,7 +61,7 @@ def fast_downward_plan(
         binary (then the translator is the ``fast-downward-translate`` package)
     :param options: the search binary's lama-first options (``fdw.search_options``)
     """
-    from planner.pddl_lifted import write_lifted
+    from stamp.planner.pddl_lifted import write_lifted
 
     t0 = time.perf_counter()
     d, p = write_lifted(out, init, goal, facts)
@@ -71,9 +71,9 @@ def fast_downward_plan(
 
 
 def per_case(trials: int, rules: str | None) -> list[dict[str, Any]]:
-    from planner.app.data import fixture_percepts, scenarios_dir
-    from planner.symbolic import planning_inputs
-    from reasoner.knowledge import KnowledgeManager
+    from stamp.planner.app.data import fixture_percepts, scenarios_dir
+    from stamp.planner.symbolic import planning_inputs
+    from stamp.reasoner.knowledge import KnowledgeManager
 
     km = KnowledgeManager(None, rules)
     rows = []

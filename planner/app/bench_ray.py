@@ -1,6 +1,6 @@
 """The Ray executor of the benches (``--executor ray [--address ADDR]``); the only module that imports ray.
 
-Each trial is one Ray task of one CPU.  The files a trial reads (:class:`planner.app.bench_exec.Shipped`:
+Each trial is one Ray task of one CPU.  The files a trial reads (:class:`stamp.planner.app.bench_exec.Shipped`:
 the kb and rules folders, a scenario or corpus file) are packed once per bench, put in Ray's object
 store and unpacked by the worker into a folder named by their content hash, so a worker on another
 machine runs the trial on the same files as this one.  Every node needs stamp installed (the same
@@ -19,8 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
-from planner.app.bench_exec import Shipped, Trial, TrialResult, call_trial
-from reasoner.errors import StampError
+from stamp.planner.app.bench_exec import Shipped, Trial, TrialResult, call_trial
+from stamp.reasoner.errors import StampError
 
 INSTALL_HINT = "pip install 'social-tamp[ray]'"
 CONNECT_TIMEOUT_S = 5.0

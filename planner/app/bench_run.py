@@ -21,8 +21,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from planner.app.bench_exec import Trial, make_executor
-from reasoner.errors import StampError
+from stamp.planner.app.bench_exec import Executor, LocalExecutor, Trial
+from stamp.planner.app.bench_ray import RayExecutor
+from stamp.reasoner.errors import StampError
 
 CHECKPOINT_S = 30.0  # a partial JSON at most this often while a bench runs
 
@@ -36,6 +37,19 @@ class BenchSpec:
     failed: Callable[[Trial, str], dict[str, Any]]  # the record fields of a trial that raised (reason given)
     report: Callable[[list[dict[str, Any]]], dict[str, Any]]  # the bench's JSON object from records in trial order
 
+
+
+def make_executor(args: argparse.Namespace) -> Executor:
+    """The executor the command line asks for; Ray is imported only when it is asked for."""
+    name = getattr(args, "executor", None) or "local"
+    jobs = getattr(args, "jobs", 1)
+    if jobs < 1:
+        raise StampError("--jobs must be at least 1")
+    if name == "ray":
+        return RayExecutor(getattr(args, "address", None), jobs)
+    if getattr(args, "address", None):
+        raise StampError("--address is for --executor ray")
+    return LocalExecutor(jobs)
 
 def write_json(path: str | Path, data: Any) -> None:
     """Write JSON atomically: an interrupted write never spoils the file a bench resumes from."""

@@ -13,16 +13,16 @@ import os
 import sys
 from typing import Sequence
 
-from reasoner.errors import StampError
+from stamp.reasoner.errors import StampError
 
 # Modules that add subcommands; a module that fails to import is reported, not fatal for the others.
 _COMMAND_MODULES = (
-    "planner.app.cli_knowledge",  # kb check, rules check, shell, query, ask, bench reasoning
-    "planner.app.cli_task",  # plan, pddl, bench planning
-    "planner.app.cli_sim",  # perceive, render, bench sim
-    "planner.app.cli_motion",  # bench motion
-    "planner.app.cli_run",  # run, scenario, bench cases, bench faults
-    "planner.app.cli_commands",  # bench commands
+    "stamp.planner.app.cli_knowledge",  # kb check, rules check, shell, query, ask, bench reasoning
+    "stamp.planner.app.cli_task",  # plan, pddl, bench planning
+    "stamp.planner.app.cli_sim",  # perceive, render, bench sim
+    "stamp.planner.app.cli_motion",  # bench motion
+    "stamp.planner.app.cli_run",  # run, scenario, bench cases, bench faults
+    "stamp.planner.app.cli_commands",  # bench commands
 )
 
 

@@ -4,7 +4,7 @@ Each phrasing of the corpus is parsed and reasoned over in its scene (the scene'
 fixture, no simulator) and its goal compared with the one the corpus gives, or its refusal with
 the error kind and message the corpus expects.  The same function backs the corpus test.  In the
 bench each scene's phrasings are one trial (one knowledge manager), run on the bench executor
-(``planner.app.bench_exec``: local processes or Ray).
+(``stamp.planner.app.bench_exec``: local processes or Ray).
 """
 
 from __future__ import annotations
@@ -19,9 +19,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
-from planner.app.bench_exec import Shipped, Trial, add_executor_args
-from planner.app.data import command_corpus
-from reasoner.errors import CommandError, GoalError, ScenarioError
+from stamp.planner.app.bench_exec import Shipped, Trial, add_executor_args
+from stamp.planner.app.data import command_corpus
+from stamp.reasoner.errors import CommandError, GoalError, ScenarioError
 
 CORPUS = command_corpus()
 _GROUP_KEYS = {"scene", "context", "phrasings", "goal", "requests", "error", "match"}
@@ -51,7 +51,7 @@ def _norm(atom: str) -> str:
 
 def load_corpus(path: str | Path = CORPUS) -> list[Phrasing]:
     """Read a corpus file (format in its header); a malformed one raises ScenarioError naming the group."""
-    from planner.app.scenario import toml_error
+    from stamp.planner.app.scenario import toml_error
 
     p = Path(path)
     try:
@@ -113,8 +113,8 @@ def check_phrasing(km: Any, ph: Phrasing, percepts: Sequence[str]) -> dict[str, 
 
 def check_scene(phrasings: Sequence[Phrasing], kb: str | None = None, rules: str | None = None) -> list[dict[str, Any]]:
     """Every phrasing through one fresh knowledge manager: a row each (see check_phrasing)."""
-    from planner.app.data import fixture_percepts_or_none as fixture_percepts
-    from reasoner.knowledge import KnowledgeManager
+    from stamp.planner.app.data import fixture_percepts_or_none as fixture_percepts
+    from stamp.reasoner.knowledge import KnowledgeManager
 
     km = KnowledgeManager(kb, rules)
     percepts: dict[str, list[str]] = {}
@@ -167,8 +167,8 @@ def _raised(corpus: Sequence[Phrasing]) -> Any:
 
 
 def _cmd_bench_commands(args: argparse.Namespace) -> int:
-    from planner.app.bench_run import BenchSpec, run_bench, write_json
-    from reasoner.paths import kb_dir, rules_dir
+    from stamp.planner.app.bench_run import BenchSpec, run_bench, write_json
+    from stamp.reasoner.paths import kb_dir, rules_dir
 
     corpus = load_corpus(args.corpus)
     scenes = list(dict.fromkeys(ph.scene for ph in corpus))  # in corpus order

@@ -11,13 +11,13 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from planner.app.data import fixture_percepts_or_none, scenarios_dir
-from reasoner.checks import check_kb, check_rules
-from reasoner.errors import ScenarioError, StampError
-from reasoner.kb import java_available
-from reasoner.knowledge import KnowledgeManager, explain, read_facts
-from reasoner.paths import kb_dir, rules_dir
-from reasoner.query import ask, sparql
+from stamp.planner.app.data import fixture_percepts_or_none, scenarios_dir
+from stamp.reasoner.checks import check_kb, check_rules
+from stamp.reasoner.errors import ScenarioError, StampError
+from stamp.reasoner.kb import java_available
+from stamp.reasoner.knowledge import KnowledgeManager, explain, read_facts
+from stamp.reasoner.paths import kb_dir, rules_dir
+from stamp.reasoner.query import ask, sparql
 
 CASES = scenarios_dir()
 
@@ -61,7 +61,7 @@ def _cmd_kb_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_rules_check(args: argparse.Namespace) -> int:
-    from planner.rules_check import check_actions
+    from stamp.planner.rules_check import check_actions
 
     folder = rules_dir(args.rules)
     report, warnings = check_rules(folder)
@@ -78,7 +78,7 @@ def _cmd_rules_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_shell(args: argparse.Namespace) -> int:
-    from reasoner.shell import KnowledgeShell
+    from stamp.reasoner.shell import KnowledgeShell
 
     km = _manager(args)
     scene = _default_scene(km, args.scene)
@@ -163,7 +163,7 @@ def bench_reasoning(km: KnowledgeManager, cases: Sequence[Any], trials: int, per
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from planner.app.scenario import load_scenario
+    from stamp.planner.app.scenario import load_scenario
 
     files = sorted(Path(args.cases).glob("case*.toml"))
     if not files:

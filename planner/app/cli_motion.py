@@ -1,4 +1,4 @@
-"""``stamp bench motion``: motion planning per case against a plain OMPL baseline (see planner.app.bench_motion)."""
+"""``stamp bench motion``: motion planning per case against a plain OMPL baseline (see stamp.planner.app.bench_motion)."""
 
 from __future__ import annotations
 
@@ -7,16 +7,16 @@ import time
 from pathlib import Path
 from typing import Any
 
-from reasoner.errors import StampError
+from stamp.reasoner.errors import StampError
 
 
 def _cmd_bench_motion(args: argparse.Namespace) -> int:
-    from planner.app.bench_cases import parse_cases
-    from planner.app.bench_exec import Shipped, Trial
-    from planner.app.bench_run import BenchSpec, run_bench, write_json
-    from planner.app import bench_motion
-    from planner.app.scenario import find_case
-    from reasoner.paths import kb_dir, rules_dir
+    from stamp.planner.app.bench_cases import parse_cases
+    from stamp.planner.app.bench_exec import Shipped, Trial
+    from stamp.planner.app.bench_run import BenchSpec, run_bench, write_json
+    from stamp.planner.app import bench_motion
+    from stamp.planner.app.scenario import find_case
+    from stamp.reasoner.paths import kb_dir, rules_dir
 
     if args.trials < 1:
         raise StampError("--trials must be at least 1")
@@ -41,7 +41,7 @@ def _cmd_bench_motion(args: argparse.Namespace) -> int:
 
 def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
     """Add ``bench motion``."""
-    from planner.app.bench_exec import add_executor_args
+    from stamp.planner.app.bench_exec import add_executor_args
 
     p = bench_sub.add_parser("motion", parents=[common], help="motion planning per case vs plain OMPL RRTConnect")
     p.add_argument("--trials", type=int, default=50)

@@ -8,9 +8,9 @@ import sys
 from pathlib import Path
 from typing import Any, Mapping
 
-from planner.app.bench_exec import add_executor_args
-from planner.app.scenario import load_scenario, run_scenario_file
-from reasoner.errors import StampError
+from stamp.planner.app.bench_exec import add_executor_args
+from stamp.planner.app.scenario import load_scenario, run_scenario_file
+from stamp.reasoner.errors import StampError
 
 
 def _write_json(path: str | None, data: Mapping[str, Any]) -> None:
@@ -26,7 +26,7 @@ def _print_transition(tr: Any) -> None:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from planner.app.runtime import RunOptions, run_command
+    from stamp.planner.app.runtime import RunOptions, run_command
 
     options = RunOptions(
         scene=args.scene,
@@ -58,7 +58,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
-    from planner.app.scenario import scenario_paths
+    from stamp.planner.app.scenario import scenario_paths
 
     files, skipped = scenario_paths(args.files)
     for note in skipped:
@@ -86,13 +86,13 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench_cases(args: argparse.Namespace) -> int:
-    from planner.app.bench_cases import bench_cases
+    from stamp.planner.app.bench_cases import bench_cases
 
     return bench_cases(args)
 
 
 def _cmd_bench_faults(args: argparse.Namespace) -> int:
-    from planner.app.bench_faults import bench_faults
+    from stamp.planner.app.bench_faults import bench_faults
 
     return bench_faults(args)
 

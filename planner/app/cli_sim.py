@@ -16,18 +16,18 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
-from reasoner.errors import AssetError, KBError, StampError
-from reasoner.paths import kb_dir
+from stamp.reasoner.errors import AssetError, KBError, StampError
+from stamp.reasoner.paths import kb_dir
 
 DEFAULT_SCENE = "cup_table"
 
 
 def build_world(scene: str, kb: str | None = None, seed: int | None = None, randomize: float = 0.0, gui: bool = False) -> Any:
     """A World of ``kb/scenes/<scene>.ttl``; simulator errors become StampErrors."""
-    from reasoner.scene import load_scene_graph, scene_description
-    from sim.errors import SimAssetError, SimError
-    from sim.types import SceneSpec
-    from sim.world import World
+    from stamp.reasoner.scene import load_scene_graph, scene_description
+    from stamp.sim.errors import SimAssetError, SimError
+    from stamp.sim.types import SceneSpec
+    from stamp.sim.world import World
 
     spec = SceneSpec.from_dict(scene_description(load_scene_graph(kb_dir(kb), scene), scene))
     try:
@@ -49,7 +49,7 @@ def sim_percepts(scene: str, kb: str | None = None, seed: int | None = None, noi
 
 def _register_percept_source() -> None:
     try:
-        from planner.app.cli_knowledge import PERCEPT_SOURCES
+        from stamp.planner.app.cli_knowledge import PERCEPT_SOURCES
     except ImportError:  # the knowledge commands are not there: nothing to register with
         return
     PERCEPT_SOURCES.setdefault("sim", lambda scene: sim_percepts(scene))
@@ -58,7 +58,7 @@ def _register_percept_source() -> None:
 def _states(args: argparse.Namespace, scene: str, percepts: Sequence[str]) -> tuple[list[str] | None, str]:
     """States inferred by the knowledge manager, or None with the reason it is not available."""
     try:
-        from reasoner.knowledge import KnowledgeManager
+        from stamp.reasoner.knowledge import KnowledgeManager
     except ImportError as exc:
         return None, f"the knowledge manager is not available ({exc})"
     km = KnowledgeManager(kb_dir=args.kb, rules_dir=args.rules)
@@ -105,10 +105,10 @@ def _cmd_render(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from reasoner.kb import scene_names
-    from reasoner.scene import load_scene_graph, scene_description
-    from sim.bench import bench_sim
-    from sim.types import SceneSpec
+    from stamp.reasoner.kb import scene_names
+    from stamp.reasoner.scene import load_scene_graph, scene_description
+    from stamp.sim.bench import bench_sim
+    from stamp.sim.types import SceneSpec
 
     if args.trials < 1:
         raise StampError("--trials must be at least 1")
@@ -159,6 +159,6 @@ def register(sub: Any, bench_sub: Any, common: argparse.ArgumentParser) -> None:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    from planner.app.cli import main
+    from stamp.planner.app.cli import main
 
     sys.exit(main(["perceive", *sys.argv[1:]]))

@@ -1,6 +1,6 @@
 """Subcommands ``stamp plan``, ``stamp pddl`` and ``stamp bench planning``.
 
-``plan`` runs :func:`planner.symbolic.plan_command`: the knowledge manager (states, goal,
+``plan`` runs :func:`stamp.planner.symbolic.plan_command`: the knowledge manager (states, goal,
 constraints), the task planner, GetConstraints and DecodePlan, on the percepts of ``--percepts``
 (a file, the scene's fixture, or by default what the robot perceives in the built scene).
 """
@@ -12,12 +12,12 @@ import json
 from pathlib import Path
 from typing import Any
 
-from planner import pddl
-from planner.app.data import fixture_percepts
-from planner.symbolic import PerceptSource, plan_command, planning_inputs
-from planner.task import Limits
-from planner.types import PlanStatus
-from reasoner.errors import ScenarioError
+from stamp.planner import pddl
+from stamp.planner.app.data import fixture_percepts
+from stamp.planner.symbolic import PerceptSource, plan_command, planning_inputs
+from stamp.planner.task import Limits
+from stamp.planner.types import PlanStatus
+from stamp.reasoner.errors import ScenarioError
 
 
 def _print_plan(out: dict[str, Any]) -> None:
@@ -46,13 +46,13 @@ def _percept_source(args: argparse.Namespace) -> PerceptSource:
     hand-written fixture), or by default what the robot perceives in the freshly built scene."""
     choice = getattr(args, "percepts", None)
     if not choice:
-        from planner.app.runtime import RunOptions, live_percepts
+        from stamp.planner.app.runtime import RunOptions, live_percepts
 
         opts = RunOptions(scene=args.scene, context=tuple(args.context or ()), kb=args.kb, rules=args.rules)
         return lambda _scene: live_percepts(opts)
     if choice == "fixture":
         return fixture_percepts
-    from reasoner.knowledge import read_facts
+    from stamp.reasoner.knowledge import read_facts
 
     path = Path(args.percepts)
     if not path.is_file():
@@ -73,13 +73,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_pddl(args: argparse.Namespace) -> int:
-    from reasoner.knowledge import KnowledgeManager
+    from stamp.reasoner.knowledge import KnowledgeManager
 
     km = KnowledgeManager(args.kb, args.rules)
     inf = km.infer(args.text, args.scene, _percept_source(args)(args.scene), args.context or [])
     init, goal, facts = planning_inputs(inf)
     if args.lifted:
-        from planner.pddl_lifted import write_lifted
+        from stamp.planner.pddl_lifted import write_lifted
 
         d, p = write_lifted(args.out, init, goal, facts, args.rules)
     else:
@@ -89,7 +89,7 @@ def _cmd_pddl(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from planner.app.bench_planning import run_bench
+    from stamp.planner.app.bench_planning import run_bench
 
     run_bench(args.trials, args.json, args.rules, args.external_timeout, fast_downward=args.fast_downward)
     return 0

@@ -4,7 +4,7 @@
 knowledge manager, the task planner and the behavior manager to the :class:`SystemManager`
 through small adapters, runs the command and returns DESIGN.md's JSON object. ``live_percepts``
 are what the robot perceives in the freshly built scene (``stamp plan`` on the symbolic half,
-:func:`planner.symbolic.plan_command`).
+:func:`stamp.planner.symbolic.plan_command`).
 
 The knowledge manager is kept per (kb, rules) folder pair in the process, so a second command
 in the same process does not reload the ontology; each run builds its own PyBullet world.
@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
-from planner.system import (
+from stamp.planner.system import (
     Beliefs,
     ExecOutcome,
     MotionOutcome,
@@ -27,8 +27,8 @@ from planner.system import (
     TaskPlanResult,
     Transition,
 )
-from planner.symbolic import decode_plan, get_constraints, planning_inputs
-from reasoner.errors import StampError
+from stamp.planner.symbolic import decode_plan, get_constraints, planning_inputs
+from stamp.reasoner.errors import StampError
 
 _KM_CACHE: dict[tuple[str | None, str | None], Any] = {}
 
@@ -45,7 +45,7 @@ class RunOptions:
     gif: str | None = None
     gui: bool = False
     randomize: float = 0.0  # scale of the seeded pose randomization (1.0 = the spread's offsets)
-    spread: str = "default"  # how far randomization moves things: a name of sim.types.SPREADS (default, wide)
+    spread: str = "default"  # how far randomization moves things: a name of stamp.sim.types.SPREADS (default, wide)
     max_retries: int = 3
     noise: float = 0.0  # perception noise scale
     faults: Mapping[str, Any] = field(default_factory=dict)
@@ -54,7 +54,7 @@ class RunOptions:
 
 def knowledge_manager(kb: str | None = None, rules: str | None = None) -> Any:
     """The process's knowledge manager for these folders (ontology loaded once per scene)."""
-    from reasoner.knowledge import KnowledgeManager
+    from stamp.reasoner.knowledge import KnowledgeManager
 
     key = (kb, rules)
     if key not in _KM_CACHE:
@@ -65,8 +65,8 @@ def knowledge_manager(kb: str | None = None, rules: str | None = None) -> Any:
 def situation_overrides(km: Any, scene: str, context: Sequence[str], rules: str | None) -> list[tuple[str, str, str]]:
     """``world(Individual, Property, Value)`` atoms of rules/situation.lp: how stated situation facts
     change the scene the simulator builds (a person holding a hand out, a door left open, ...)."""
-    from reasoner.paths import rules_dir
-    from reasoner.solver import Session
+    from stamp.reasoner.paths import rules_dir
+    from stamp.reasoner.solver import Session
 
     path = rules_dir(rules) / "situation.lp"
     if not path.is_file() or not context:
@@ -86,9 +86,9 @@ def build_world(km: Any, options: RunOptions) -> Any:
     """The PyBullet world of ``options.scene``, built from the knowledge base (and the stated situation)."""
     from rdflib import Literal, Namespace
 
-    from reasoner.scene import scene_description
-    from sim.types import SPREADS, SceneSpec
-    from sim.world import World
+    from stamp.reasoner.scene import scene_description
+    from stamp.sim.types import SPREADS, SceneSpec
+    from stamp.sim.world import World
 
     graph = km.scene(options.scene).kb.graph
     overrides = situation_overrides(km, options.scene, options.context, options.rules)
@@ -139,8 +139,8 @@ class PlannerPort:
     """The task planner and DecodePlan."""
 
     def __init__(self, rules: str | None) -> None:
-        from planner.actions import preload_library
-        from planner.task import TaskPlanner
+        from stamp.planner.actions import preload_library
+        from stamp.planner.task import TaskPlanner
 
         self.rules = rules
         self.planner = TaskPlanner(rules)
@@ -174,8 +174,8 @@ class RobotPort:
     """Perception, the behavior manager and the simulated robot."""
 
     def __init__(self, world: Any, options: RunOptions, injector: Any = None, judge: Any = None) -> None:
-        from planner.motion.manager import BehaviorManager
-        from planner.motion.ompl_backend import PlanOptions
+        from stamp.planner.motion.manager import BehaviorManager
+        from stamp.planner.motion.ompl_backend import PlanOptions
 
         self.world = world
         self.options = options
@@ -199,8 +199,8 @@ class RobotPort:
                       upcoming: Sequence[PrimitiveAction] = ()) -> Mapping[str, Any]:
         from dataclasses import replace
 
-        from planner.motion.message import build_message
-        from sim.perception import world_view
+        from stamp.planner.motion.message import build_message
+        from stamp.sim.perception import world_view
 
         view = world_view(self.world)
 
@@ -235,7 +235,7 @@ class RobotPort:
         self.tried.setdefault(action.atom, []).append({k: v for k, v in details.items() if isinstance(v, (int, float, str))})
 
     def execute(self, action: PrimitiveAction, motion: MotionOutcome) -> ExecOutcome:
-        from planner.app.metrics import measure
+        from stamp.planner.app.metrics import measure
 
         r = self.behaviors.execute(motion.plan)
         m = measure(self.world, action.name, action.args, motion.message) if r.ok else {}
@@ -304,7 +304,7 @@ def run_command(command: str, options: RunOptions = RunOptions(), trace: Callabl
     try:
         injector = None
         if options.faults:
-            from sim.faults import FaultInjector
+            from stamp.sim.faults import FaultInjector
 
             injector = FaultInjector(world, dict(options.faults), options.seed)
         if options.gif:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from reasoner.errors import ScenarioError, StampError
+from stamp.reasoner.errors import ScenarioError, StampError
 
 _KNOWN_KEYS = {"case", "description", "scene", "command", "context", "layer", "seeds", "expect", "faults", "options", "kb", "rules"}
 _EXPECT_KEYS = {
@@ -296,8 +296,8 @@ def check_expectations(expect: Mapping[str, Any], outcome: Mapping[str, Any]) ->
 
 def _plan_live(command: str, options: Any) -> dict[str, Any]:
     """A symbolic scenario: reasoning and task planning on live percepts of the built scene, with a ``status`` key."""
-    from planner.app.runtime import live_percepts
-    from planner.symbolic import plan_command
+    from stamp.planner.app.runtime import live_percepts
+    from stamp.planner.symbolic import plan_command
 
     out = plan_command(command, options.scene, options.context, percepts=lambda _scene: live_percepts(options),
                        kb=options.kb, rules=options.rules)
@@ -307,7 +307,7 @@ def _plan_live(command: str, options: Any) -> dict[str, Any]:
 
 def run_scenario_file(path: str, seed: int | None = None, *, kb: str | None = None, rules: str | None = None) -> dict[str, Any]:
     """Run one scenario file (one seed) and check it: ``{"name", "seed", "passed", "problems", "outcome"}``."""
-    from planner.app.runtime import RunOptions, run_command
+    from stamp.planner.app.runtime import RunOptions, run_command
 
     sc = load_scenario(path)
     seeds = [seed] if seed is not None else list(sc.seeds)

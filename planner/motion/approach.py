@@ -3,7 +3,7 @@ and OpenCloseHand, the predefined gripper motion.
 
 The pick is stance (where the base stands) x grasp x IK x the last straight stretch x closing and
 lifting with the object attached (or, for a door's handle, the door's swing). Grasps come from the
-sampler over the target's holdable affordance boxes (:func:`planner.motion.samplers.grasps`), the
+sampler over the target's holdable affordance boxes (:func:`stamp.planner.motion.samplers.grasps`), the
 most natural first; each pre-grasp pose may have several IK solutions. The first candidate whose
 whole pick is free is planned to with OMPL. When none is, the failure says why as data: out of
 reach, or blocked (and by what), for the task planner's rules to act on.
@@ -19,16 +19,16 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from planner.motion.context import Ctx
-from planner.motion.followup import after_drive, before_drive, handover_follows
-from planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_axis
-from planner.motion.message import AffordanceMsg, BehaviorMessage, ObjectMsg
-from planner.motion.ompl_backend import PlanOptions
-from planner.motion.pour import pour_feasible
-from planner.motion.results import (BLOCKED, GOAL_COLLISION, NO_IK, NO_PATH, NO_WAY, UNREACHABLE, UNSUPPORTED, MotionResult,
+from stamp.planner.motion.context import Ctx
+from stamp.planner.motion.followup import after_drive, before_drive, handover_follows
+from stamp.planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_axis
+from stamp.planner.motion.message import AffordanceMsg, BehaviorMessage, ObjectMsg
+from stamp.planner.motion.ompl_backend import PlanOptions
+from stamp.planner.motion.pour import pour_feasible
+from stamp.planner.motion.results import (BLOCKED, GOAL_COLLISION, NO_IK, NO_PATH, NO_WAY, UNREACHABLE, UNSUPPORTED, MotionResult,
                                     Recorder, Step)
-from planner.motion.samplers import Grasp, grasps
-from planner.motion.skills import (ARM_SPEED, LIFT_M, PREGRASP_M, SLOW, arm_joints, cartesian_path, check_segments,
+from stamp.planner.motion.samplers import Grasp, grasps
+from stamp.planner.motion.skills import (ARM_SPEED, LIFT_M, PREGRASP_M, SLOW, arm_joints, cartesian_path, check_segments,
                                    ik_solutions, open_close_hand_step, plan_path, pose_chain, retreat, riders, supports_of, timed)
 
 TIGHT_M = 0.015  # an open hand this near something starts by backing out of it (the planner would search a narrow passage)

@@ -8,17 +8,17 @@ from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
-from planner.motion.geometry import matrix_from_quat, wrap_angle
-from planner.motion.message import BehaviorMessage, free_handle
-from planner.motion.ompl_backend import PlanOptions
-from planner.motion.context import Ctx
-from planner.motion.lookahead import (FEASIBLE, MOVABLE_IN_WAY, WAIST_BLIND, arm_actions, feasible_for_all, home_yaw_towards, stow_end,
+from stamp.planner.motion.geometry import matrix_from_quat, wrap_angle
+from stamp.planner.motion.message import BehaviorMessage, free_handle
+from stamp.planner.motion.ompl_backend import PlanOptions
+from stamp.planner.motion.context import Ctx
+from stamp.planner.motion.lookahead import (FEASIBLE, MOVABLE_IN_WAY, WAIST_BLIND, arm_actions, feasible_for_all, home_yaw_towards, stow_end,
                                       target_point)
-from planner.motion.stand import MAX_LOOK, stance_pool, stand_validity
-from planner.motion.floor import BASE_CLEARANCE, base_validity, footprints, in_base_frame, rect_hits_box
-from planner.motion.results import GOAL_COLLISION, NO_PATH, NO_STANCE, NO_WAY, MotionResult, Recorder, Step
-from planner.motion.skills import arm_joints, cartesian_path, check_segments, plan_path, riders, supports_of, timed
-from sim.types import ARM_JOINTS, BASE_JOINTS, TOOL_LINKS, WAIST_JOINTS
+from stamp.planner.motion.stand import MAX_LOOK, stance_pool, stand_validity
+from stamp.planner.motion.floor import BASE_CLEARANCE, base_validity, footprints, in_base_frame, rect_hits_box
+from stamp.planner.motion.results import GOAL_COLLISION, NO_PATH, NO_STANCE, NO_WAY, MotionResult, Recorder, Step
+from stamp.planner.motion.skills import arm_joints, cartesian_path, check_segments, plan_path, riders, supports_of, timed
+from stamp.sim.types import ARM_JOINTS, BASE_JOINTS, TOOL_LINKS, WAIST_JOINTS
 
 CARRY_LIFT = 0.05  # a held object leaves its support by this much before the base drives
 QUICK_BASE_S = 0.15  # s: the RRT-Connect try of a base path
@@ -337,7 +337,7 @@ def _base_path(rec: Recorder, bounds: tuple[float, float, float, float], valid: 
                start: Sequence[float], goal: Sequence[float], opts: PlanOptions, seed: int):
     """A base path to ``goal``: a quick RRT-Connect first (shortcut-simplified), else RRT* with the whole
     budget (a narrow way round a door); a goal with no way there costs little either way."""
-    from planner.motion.ompl_backend import plan_se2
+    from stamp.planner.motion.ompl_backend import plan_se2
 
     straight = math.dist(start[:2], goal[:2])
     quick = rec.add(plan_se2(bounds, valid, start, goal, replace(opts, planner="rrtconnect", time_limit=QUICK_BASE_S,

@@ -1,6 +1,6 @@
 """What behaviors may ask of the robot they plan for: the simulator's planning interface as a protocol.
 
-:class:`sim.planning.PlanningScene` implements it over a PyBullet world; a test may pass anything
+:class:`stamp.sim.planning.PlanningScene` implements it over a PyBullet world; a test may pass anything
 with the same methods. Behaviors never see the simulator itself.
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any, ContextManager, Mapping, Protocol, Sequence
 
-from sim.types import HandGeometry
+from stamp.sim.types import HandGeometry
 
 Config = tuple[float, ...]
 Pose7 = tuple[tuple[float, ...], tuple[float, ...]]

@@ -12,13 +12,13 @@ import math
 
 import numpy as np
 
-from planner.motion.context import Ctx
-from planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_axis, rot_z
-from planner.motion.message import BehaviorMessage
-from planner.motion.ompl_backend import PlanOptions
-from planner.motion.results import BLOCKED, GOAL_COLLISION, NO_IK, UNSUPPORTED, MotionResult, Recorder
-from planner.motion.skills import SLOW, arm_joints, check_segments, pose_chain, timed
-from sim.types import BASE_JOINTS
+from stamp.planner.motion.context import Ctx
+from stamp.planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_axis, rot_z
+from stamp.planner.motion.message import BehaviorMessage
+from stamp.planner.motion.ompl_backend import PlanOptions
+from stamp.planner.motion.results import BLOCKED, GOAL_COLLISION, NO_IK, UNSUPPORTED, MotionResult, Recorder
+from stamp.planner.motion.skills import SLOW, arm_joints, check_segments, pose_chain, timed
+from stamp.sim.types import BASE_JOINTS
 
 ARC_STEP_RAD = math.radians(6.0)
 OPEN_RAD = math.radians(90.0)

@@ -12,10 +12,10 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from planner.motion.context import Ctx
-from planner.motion.geometry import yaw_of
-from planner.motion.message import BehaviorMessage, ObjectMsg
-from sim.types import BASE_JOINTS
+from stamp.planner.motion.context import Ctx
+from stamp.planner.motion.geometry import yaw_of
+from stamp.planner.motion.message import BehaviorMessage, ObjectMsg
+from stamp.sim.types import BASE_JOINTS
 
 BASE_HALF = (0.25, 0.23)  # the base's footprint (half sizes, m) as the 2D map sees it
 BASE_CLEARANCE = 0.03

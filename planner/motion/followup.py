@@ -17,13 +17,13 @@ from typing import Sequence
 
 import numpy as np
 
-from planner.motion.context import Ctx
-from planner.motion.floor import base_validity, footprints, in_base_frame
-from planner.motion.geometry import matrix_from_quat, rpy_of
-from planner.motion.message import BehaviorMessage, Pose6D
-from planner.motion.stand import stance_pool, stand_validity
-from planner.motion.transfer import offer_in_reach
-from sim.types import BASE_JOINTS
+from stamp.planner.motion.context import Ctx
+from stamp.planner.motion.floor import base_validity, footprints, in_base_frame
+from stamp.planner.motion.geometry import matrix_from_quat, rpy_of
+from stamp.planner.motion.message import BehaviorMessage, Pose6D
+from stamp.planner.motion.stand import stance_pool, stand_validity
+from stamp.planner.motion.transfer import offer_in_reach
+from stamp.sim.types import BASE_JOINTS
 
 FOLLOW_STANCES = 6  # the first stances a base move would try, looked at for one grasp
 DRIVE_BEHAVIORS = ("MoveBase",)

@@ -5,13 +5,13 @@ from __future__ import annotations
 from functools import lru_cache
 from pathlib import Path
 
-from reasoner.errors import RuleError
+from stamp.reasoner.errors import RuleError
 
 
 @lru_cache(maxsize=8)
 def _library(rules: str | None) -> dict[str, str]:
-    from reasoner.paths import rules_dir
-    from reasoner.solver import Session
+    from stamp.reasoner.paths import rules_dir
+    from stamp.reasoner.solver import Session
 
     path = Path(rules_dir(rules)) / "actions.lp"
     s = Session([path], args=["--warn=none"])

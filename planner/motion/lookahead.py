@@ -14,13 +14,13 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from planner.motion.approach import grasp_in_reach, holdable_parts
-from planner.motion.context import Ctx
-from planner.motion.message import BehaviorMessage
-from planner.motion.place import place_in_reach
-from planner.motion.results import Recorder
-from planner.motion.transfer import offer_in_reach
-from sim.types import BASE_JOINTS
+from stamp.planner.motion.approach import grasp_in_reach, holdable_parts
+from stamp.planner.motion.context import Ctx
+from stamp.planner.motion.message import BehaviorMessage
+from stamp.planner.motion.place import place_in_reach
+from stamp.planner.motion.results import Recorder
+from stamp.planner.motion.transfer import offer_in_reach
+from stamp.sim.types import BASE_JOINTS
 
 LOOK_GRASPS = 6  # grasps of the next target tried from a candidate stance
 BASE_BEHAVIORS = ("MoveBase",)

@@ -1,9 +1,9 @@
 """The behavior manager: a behavior message in, a planned motion out; and its execution in the World.
 
 :class:`BehaviorManager` plans through the simulator's planning interface
-(:class:`sim.planning.PlanningScene`), picks the behavior module the message names (the action
-library's ``behavior/2``, :mod:`planner.motion.registry`) and runs it with seeded options; a
-failure comes back as a :class:`~planner.motion.results.MotionFailure` (its kind and what blocked
+(:class:`stamp.sim.planning.PlanningScene`), picks the behavior module the message names (the action
+library's ``behavior/2``, :mod:`stamp.planner.motion.registry`) and runs it with seeded options; a
+failure comes back as a :class:`~stamp.planner.motion.results.MotionFailure` (its kind and what blocked
 it). ``execute`` carries out the planned steps in the World.
 """
 
@@ -12,12 +12,12 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Any, Callable, Sequence
 
-from planner.motion.message import BehaviorMessage
-from planner.motion.ompl_backend import PlanOptions
-from planner.motion.registry import behavior_of, get_behavior
-from planner.motion.results import MotionResult
-from sim.planning import PlanningScene
-from sim.types import ExecResult
+from stamp.planner.motion.message import BehaviorMessage
+from stamp.planner.motion.ompl_backend import PlanOptions
+from stamp.planner.motion.registry import behavior_of, get_behavior
+from stamp.planner.motion.results import MotionResult
+from stamp.sim.planning import PlanningScene
+from stamp.sim.types import ExecResult
 
 Judge = Callable[[Sequence[str]], Sequence[str]]  # percept facts -> the states the rules infer from them
 
@@ -25,7 +25,7 @@ Judge = Callable[[Sequence[str]], Sequence[str]]  # percept facts -> the states 
 class BehaviorManager:
     """Plans a behavior message with its behavior module, and executes the result in the World.
 
-    :param world: the ``sim.world.World`` the robot lives in.
+    :param world: the ``stamp.sim.world.World`` the robot lives in.
     :param options: planner options (seed, time limit per query, resolution, simplification).
     :param baseline: plain OMPL (no straight-line try, no candidate ordering) for comparisons.
     :param judge: how the rules read a world: percept facts -> inferred states. With it a behavior can

@@ -14,8 +14,8 @@ import re
 from dataclasses import dataclass, replace
 from typing import Any, Mapping, Sequence
 
-from planner.motion.library import behavior_of
-from sim.types import AffordanceMsg, ObjectMsg, Pose6D, Vec3, WorldView
+from stamp.planner.motion.library import behavior_of
+from stamp.sim.types import AffordanceMsg, ObjectMsg, Pose6D, Vec3, WorldView
 
 __all__ = ["AffordanceMsg", "ObjectMsg", "Pose6D", "WorldView", "BehaviorMessage", "build_message", "parse_constraints"]
 

@@ -1,9 +1,9 @@
 """PlaceObject (putup/putin) and RelocateObstacle: put the held object down on a surface, checked whole.
 
 Places come from the placement sampler over the free area of the surface
-(:func:`planner.motion.samplers.placements`). A place is taken only when the whole put-down is
+(:func:`stamp.planner.motion.samplers.placements`). A place is taken only when the whole put-down is
 free: the carry above it, the straight way down, the hand's retreat once it lets go. A relocation
-is a pick (:func:`planner.motion.approach.approach_to_object`) times such a place, and the place
+is a pick (:func:`stamp.planner.motion.approach.approach_to_object`) times such a place, and the place
 must also end what the relocation is for: with the object there, the rules no longer infer the
 ``obstruct`` the action deletes (asked of the knowledge manager through the planning context) and
 the blocked object's own grasp is free.
@@ -16,16 +16,16 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from planner.motion.approach import grasp_in_reach
-from planner.motion.context import Ctx
-from planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_z
-from planner.motion.message import AffordanceMsg, BehaviorMessage, ObjectMsg
-from planner.motion.ompl_backend import PlanOptions
-from planner.motion.results import (BLOCKED, GOAL_COLLISION, NO_IK, NO_PLACE, NOT_HELD, MotionResult, Recorder, Step)
-from planner.motion.samplers import Placement, placements
-from planner.motion.skills import (ARM_SPEED, SLOW, SUPPORT_GAP_M, arm_joints, cartesian_path, centre,
+from stamp.planner.motion.approach import grasp_in_reach
+from stamp.planner.motion.context import Ctx
+from stamp.planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_z
+from stamp.planner.motion.message import AffordanceMsg, BehaviorMessage, ObjectMsg
+from stamp.planner.motion.ompl_backend import PlanOptions
+from stamp.planner.motion.results import (BLOCKED, GOAL_COLLISION, NO_IK, NO_PLACE, NOT_HELD, MotionResult, Recorder, Step)
+from stamp.planner.motion.samplers import Placement, placements
+from stamp.planner.motion.skills import (ARM_SPEED, SLOW, SUPPORT_GAP_M, arm_joints, cartesian_path, centre,
                                    check_segments, held_as_now, ik_solutions, lift_path, plan_path, retreat, timed)
-from sim.types import WAIST_JOINTS
+from stamp.sim.types import WAIST_JOINTS
 
 ABOVE_M = 0.06  # the object comes down onto its place from this high
 DROP_M = 0.01  # ... and is let go this high over it
@@ -53,7 +53,7 @@ def surface_under(msg: BehaviorMessage, obj: ObjectMsg) -> tuple[AffordanceMsg, 
 
 
 def _over(a: AffordanceMsg, p: np.ndarray) -> bool:
-    from planner.motion.geometry import matrix_of
+    from stamp.planner.motion.geometry import matrix_of
 
     loc = matrix_of(a.pose).T @ (np.asarray(p) - np.asarray(a.pose.xyz))
     return abs(loc[0]) <= a.size[0] / 2 and abs(loc[1]) <= a.size[1] / 2
@@ -74,7 +74,7 @@ def footprint_half(obj: ObjectMsg) -> tuple[float, float]:
 
 def _object_pose(obj: ObjectMsg, pl: Placement) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """The object's frame at a place: turned about the vertical by the place's change of yaw."""
-    from planner.motion.geometry import matrix_of
+    from stamp.planner.motion.geometry import matrix_of
 
     r = rot_z(pl.yaw - obj.pose.rpy[2]) @ matrix_of(obj.pose)
     return (pl.xyz[0], pl.xyz[1], pl.xyz[2] + DROP_M), quat_from_matrix(r)
@@ -258,7 +258,7 @@ def _grasp_free(ctx: Ctx, msg: BehaviorMessage, obj: ObjectMsg, hand: str, moved
 def relocate_obstacle(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
     """Grasp the object in the way, set it down where it blocks nothing on the surface it stands on,
     release it and back away; the place is chosen with the object still in the hand, checked whole."""
-    from planner.motion.approach import approach_to_object
+    from stamp.planner.motion.approach import approach_to_object
 
     rec = Recorder("RelocateObstacle", opts, budget=PLACE_BUDGET)
     obj, hand = msg.target_object, msg.hand or "left_hand"

@@ -27,13 +27,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from planner.motion.context import Ctx
-from planner.motion.geometry import lerp, matrix_from_quat, matrix_of, quat_from_matrix, rot_axis, rot_z, slerp, wrap_angle, yaw_of
-from planner.motion.message import BehaviorMessage, ObjectMsg
-from planner.motion.ompl_backend import PlanOptions
-from planner.motion.results import GOAL_COLLISION, NO_IK, NOT_HELD, UNSUPPORTED, MotionResult, Recorder, Step
-from planner.motion.skills import ARM_SPEED, LIFT_M, SLOW, arm_joints, lift_path, plan_path, timed
-from sim.types import WAIST_JOINTS
+from stamp.planner.motion.context import Ctx
+from stamp.planner.motion.geometry import lerp, matrix_from_quat, matrix_of, quat_from_matrix, rot_axis, rot_z, slerp, wrap_angle, yaw_of
+from stamp.planner.motion.message import BehaviorMessage, ObjectMsg
+from stamp.planner.motion.ompl_backend import PlanOptions
+from stamp.planner.motion.results import GOAL_COLLISION, NO_IK, NOT_HELD, UNSUPPORTED, MotionResult, Recorder, Step
+from stamp.planner.motion.skills import ARM_SPEED, LIFT_M, SLOW, arm_joints, lift_path, plan_path, timed
+from stamp.sim.types import WAIST_JOINTS
 
 POUR_TILT = math.radians(120.0)
 PRE_TILT = math.radians(20.0)  # the pre-pour lean, inside the carrying limit below
@@ -187,7 +187,7 @@ def steady(names: Sequence[str], path: Sequence[Sequence[float]], seconds: float
     ``weights`` (one per segment) slow some segments down: each takes time in proportion to its
     joint change times its weight.
     """
-    from sim.types import JointTrajectory
+    from stamp.sim.types import JointTrajectory
 
     lengths = [max(abs(a - b) for a, b in zip(p, q)) for p, q in zip(path, path[1:])]
     if weights is not None:

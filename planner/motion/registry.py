@@ -10,18 +10,18 @@ from __future__ import annotations
 
 from typing import Callable
 
-from planner.motion.approach import approach_to_object, open_close_hand
-from planner.motion.base import move_base
-from planner.motion.context import Ctx
-from planner.motion.door import door_motion
-from planner.motion.message import BehaviorMessage
-from planner.motion.ompl_backend import PlanOptions
-from planner.motion.place import place_object, relocate_obstacle
-from planner.motion.pour import pour_object
-from planner.motion.results import MotionResult
-from planner.motion.transfer import move_arm, transfer_object
-from planner.motion.library import behavior_of
-from reasoner.errors import StampError
+from stamp.planner.motion.approach import approach_to_object, open_close_hand
+from stamp.planner.motion.base import move_base
+from stamp.planner.motion.context import Ctx
+from stamp.planner.motion.door import door_motion
+from stamp.planner.motion.message import BehaviorMessage
+from stamp.planner.motion.ompl_backend import PlanOptions
+from stamp.planner.motion.place import place_object, relocate_obstacle
+from stamp.planner.motion.pour import pour_object
+from stamp.planner.motion.results import MotionResult
+from stamp.planner.motion.transfer import move_arm, transfer_object
+from stamp.planner.motion.library import behavior_of
+from stamp.reasoner.errors import StampError
 
 __all__ = ["BEHAVIORS", "Behavior", "behavior_of", "get_behavior"]
 

@@ -14,7 +14,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Sequence
 
-from sim.types import JointTrajectory
+from stamp.sim.types import JointTrajectory
 
 # failure reasons (the words the trace shows)
 NO_IK = "no IK solution"

@@ -24,9 +24,9 @@ from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
-from planner.motion.geometry import matrix_of, quat_from_matrix, wrap_angle, yaw_of
-from planner.motion.message import AffordanceMsg
-from sim.types import HandGeometry
+from stamp.planner.motion.geometry import matrix_of, quat_from_matrix, wrap_angle, yaw_of
+from stamp.planner.motion.message import AffordanceMsg
+from stamp.sim.types import HandGeometry
 
 GRID_YAWS = 16  # approach directions of the first grid around a part
 BATCH = 48  # random candidates drawn at a time after the grid

@@ -1,9 +1,9 @@
 """Planning steps the behaviors share: joint groups, OMPL queries, straight Cartesian moves, IK
 solutions, lifts and retreats, timing, and what stands on what.
 
-Every function takes the robot through the :class:`~planner.motion.context.Ctx` protocol (the
+Every function takes the robot through the :class:`~stamp.planner.motion.context.Ctx` protocol (the
 simulator's public planning interface) and records its work in a
-:class:`~planner.motion.results.Recorder`.
+:class:`~stamp.planner.motion.results.Recorder`.
 """
 
 from __future__ import annotations
@@ -14,13 +14,13 @@ from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
-from planner.motion.context import Ctx
-from planner.motion.geometry import lerp, matrix_from_quat, slerp
-from planner.motion.message import BehaviorMessage, ObjectMsg
-from planner.motion.ompl_backend import JointSpace, PathResult, plan_joints
-from planner.motion.results import Recorder, Step
-from planner.motion.timing import time_parameterize
-from sim.types import ARM_JOINTS, WAIST_JOINTS
+from stamp.planner.motion.context import Ctx
+from stamp.planner.motion.geometry import lerp, matrix_from_quat, slerp
+from stamp.planner.motion.message import BehaviorMessage, ObjectMsg
+from stamp.planner.motion.ompl_backend import JointSpace, PathResult, plan_joints
+from stamp.planner.motion.results import Recorder, Step
+from stamp.planner.motion.timing import time_parameterize
+from stamp.sim.types import ARM_JOINTS, WAIST_JOINTS
 
 Config = tuple[float, ...]
 
@@ -181,8 +181,8 @@ def held_as_now(ctx: Ctx, msg: BehaviorMessage, hand: str) -> ObjectMsg | None:
     move the look-ahead plans for): moved rigidly from the message's tool pose to the current one."""
     from dataclasses import replace as _replace
 
-    from planner.motion.geometry import matrix_of, quat_from_matrix, rpy_of
-    from planner.motion.message import Pose6D
+    from stamp.planner.motion.geometry import matrix_of, quat_from_matrix, rpy_of
+    from stamp.planner.motion.message import Pose6D
 
     obj = msg.target_object
     if obj is None or msg.current_position is None:
@@ -219,8 +219,8 @@ def reach_goal(ctx: Ctx, rec: Recorder, hand: str, cands: Sequence[tuple[np.ndar
     Several distinct IK solutions of a candidate are tried. ``accept(q)`` (the final straight stretch
     from a pre-grasp, say) returns what the caller needs next, or a reason (a str) to go on.
     """
-    from planner.motion.geometry import quat_from_matrix
-    from planner.motion.results import GOAL_COLLISION, NO_IK, NO_PATH
+    from stamp.planner.motion.geometry import quat_from_matrix
+    from stamp.planner.motion.results import GOAL_COLLISION, NO_IK, NO_PATH
 
     reason = NO_IK
     rec.watch(valid)

@@ -14,12 +14,12 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from planner.motion.floor import (BASE_HEIGHT, STANCE_REACH, base_validity, closed_door_handle, front_of, rect_hits_box,
+from stamp.planner.motion.floor import (BASE_HEIGHT, STANCE_REACH, base_validity, closed_door_handle, front_of, rect_hits_box,
                                   split_door)
-from planner.motion.geometry import wrap_angle, yaw_of
-from planner.motion.message import BehaviorMessage, ObjectMsg
-from planner.motion.samplers import stances
-from planner.motion.skills import centre as _centre
+from stamp.planner.motion.geometry import wrap_angle, yaw_of
+from stamp.planner.motion.message import BehaviorMessage, ObjectMsg
+from stamp.planner.motion.samplers import stances
+from stamp.planner.motion.skills import centre as _centre
 
 Valid = Callable[[Sequence[float]], bool]
 Box2 = tuple[float, float, float, float]

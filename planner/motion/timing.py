@@ -13,7 +13,7 @@ from typing import Sequence
 
 from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
 
-from sim.types import JointTrajectory
+from stamp.sim.types import JointTrajectory
 
 Config = tuple[float, ...]
 

@@ -15,14 +15,14 @@ from typing import Sequence
 
 import numpy as np
 
-from planner.motion.context import Ctx
-from planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_axis, rot_z, side_grasp, wrap_angle, yaw_of
-from planner.motion.message import HELD_OFF_CENTRE, BehaviorMessage, Pose6D, free_handle
-from planner.motion.ompl_backend import PlanOptions
-from planner.motion.results import GOAL_COLLISION, NO_IK, NO_PATH, NOT_HELD, MotionResult, Recorder, Step
-from planner.motion.skills import (ARM_SPEED, SLOW, arm_joints, cartesian_path, check_segments, held_as_now, lift_path, other_hand,
+from stamp.planner.motion.context import Ctx
+from stamp.planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_axis, rot_z, side_grasp, wrap_angle, yaw_of
+from stamp.planner.motion.message import HELD_OFF_CENTRE, BehaviorMessage, Pose6D, free_handle
+from stamp.planner.motion.ompl_backend import PlanOptions
+from stamp.planner.motion.results import GOAL_COLLISION, NO_IK, NO_PATH, NOT_HELD, MotionResult, Recorder, Step
+from stamp.planner.motion.skills import (ARM_SPEED, SLOW, arm_joints, cartesian_path, check_segments, held_as_now, lift_path, other_hand,
                                    plan_path, reach_goal, riders, timed)
-from sim.types import BASE_JOINTS, WAIST_JOINTS
+from stamp.sim.types import BASE_JOINTS, WAIST_JOINTS
 
 HAND_CLEARANCE = 0.055  # the held object's frame (its base) above the centre of the person's palm
 HAND_APPROACH = 0.06  # the last straight stretch down onto the person's palm
