@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import multiprocessing as mp
+import queue
 import platform
 import statistics
 import time
@@ -46,7 +47,12 @@ def external_plan(init: list[str], goal: list[str], facts: list[str], out: Path,
         proc.terminate()
         proc.join()
         return None, None
-    secs, length = q.get()
+    if proc.exitcode != 0:  # pyperplan missing or crashed: no figure (a wait on its queue would hang)
+        return None, None
+    try:
+        secs, length = q.get(timeout=5.0)
+    except queue.Empty:
+        return None, None
     return export_s + secs, length
 
 
