@@ -9,6 +9,7 @@ a timeout) side by side in the same run.
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import json
 import multiprocessing as mp
 import queue
@@ -108,6 +109,9 @@ def scaling(
         fd_options = fdw.search_options(fast_downward_path)
         print(f"fast downward: {fast_downward_path} (search binary) takes lama-first as {' '.join(fd_options)}")
     out = Path(tempfile.mkdtemp(prefix="stamp_bench_pddl_"))
+    have_pyperplan = importlib.util.find_spec("pyperplan") is not None
+    if not have_pyperplan:
+        print("pyperplan is not installed (pip install pyperplan, or the project's [test] extra): no pyperplan figures")
     for n in sizes:
         for d in depths:
             p = kitchen(n, d, seed=0)
@@ -116,7 +120,7 @@ def scaling(
                 r = plan(list(p.init), list(p.goal), list(p.facts), rules)
                 times.append(r.stats["total_s"])
                 length = len(r.plan) if r.plan else None
-            ext_s, ext_len = external_plan(list(p.init), list(p.goal), list(p.facts), out, timeout)
+            ext_s, ext_len = external_plan(list(p.init), list(p.goal), list(p.facts), out, timeout) if have_pyperplan else (None, None)
             row = {"objects": n, "depth": d, "stamp_s": statistics.median(times), "external_s": ext_s,
                    "stamp_len": length, "external_len": ext_len,
                    "ratio": (statistics.median(times) / ext_s) if ext_s else None}
@@ -128,7 +132,7 @@ def scaling(
                 line = (f"   fast downward {fd.seconds:7.3f} s (len {fd.length})" if fd.status == "solved"
                         else f"   fast downward {fd.status.upper()}: {fd.error}")
             rows.append(row)
-            ext = f"{ext_s:7.3f} s" if ext_s is not None else "timeout"
+            ext = f"{ext_s:7.3f} s" if ext_s is not None else "timeout" if have_pyperplan else "not run"
             print(f"{n:4} objects depth {d}: stamp {row['stamp_s']:7.3f} s (len {length})   pyperplan {ext} (len {ext_len}){line}")
     return rows
 
