@@ -43,15 +43,15 @@ def _outcomes(path: Path) -> dict[str, tuple]:
 
 @needs_ray
 def test_ray_gives_the_local_outcomes_of_each_trial(tmp_path: Path, local_ray: Any) -> None:
-    base = ["bench", "cases", "--trials", "1", "--cases", "1,4", "--jobs", "2"]
+    base = ["bench", "cases", "--trials", "1", "--cases", "1,2", "--jobs", "2"]
     assert main(base + ["--out", str(tmp_path / "local"), "--json", str(tmp_path / "local.json")]) == 0
     assert main(base + ["--executor", "ray", "--out", str(tmp_path / "ray"), "--json", str(tmp_path / "ray.json")]) == 0
     local, on_ray = _outcomes(tmp_path / "local.json"), _outcomes(tmp_path / "ray.json")
-    assert sorted(local) == ["case1/seed0", "case4/seed0"]
+    assert sorted(local) == ["case1/seed0", "case2/seed0"]
     assert on_ray == local  # success, failure, retries and the measured metrics, trial by trial
     data = json.loads((tmp_path / "ray.json").read_text())
     assert data["executor"]["name"] == "ray" and data["executor"]["cpus"] == 2
-    assert [r["case"] for r in data["per_case"]] == [1, 4]
+    assert [r["case"] for r in data["per_case"]] == [1, 2]
     assert (tmp_path / "ray" / "table2.csv").is_file() and (tmp_path / "ray" / "table2.png").is_file()
 
 
