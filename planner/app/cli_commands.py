@@ -14,7 +14,6 @@ import platform
 import re
 import statistics
 import time
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
@@ -51,15 +50,10 @@ def _norm(atom: str) -> str:
 
 def load_corpus(path: str | Path = CORPUS) -> list[Phrasing]:
     """Read a corpus file (format in its header); a malformed one raises ScenarioError naming the group."""
-    from stamp.planner.app.scenario import toml_error
+    from stamp.planner.app.scenario import read_toml
 
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ScenarioError(f"{p}: no such corpus file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(toml_error(p, exc)) from None
+    data = read_toml(p, "corpus file")
     groups = data.get("group")
     if not isinstance(groups, list) or not groups:
         raise ScenarioError(f"{p}: no [[group]] tables")

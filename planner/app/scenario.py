@@ -101,17 +101,22 @@ def _need(data: Mapping[str, Any], key: str, kind: type, path: Path) -> Any:
     return value
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate one scenario file; a mistake raises ScenarioError naming the file and key."""
-    p = Path(path)
+def read_toml(p: Path, what: str) -> dict[str, Any]:
+    """The TOML document in ``p``; a missing or malformed file raises ScenarioError (file:line:col)."""
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
+        return tomllib.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise ScenarioError(f"{p}: no such scenario file") from None
+        raise ScenarioError(f"{p}: no such {what}") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(toml_error(p, exc)) from None
     except UnicodeDecodeError as exc:
         raise ScenarioError(f"{p}: not valid TOML: {exc}") from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate one scenario file; a mistake raises ScenarioError naming the file and key."""
+    p = Path(path)
+    data = read_toml(p, "scenario file")
     unknown = set(data) - _KNOWN_KEYS
     if unknown:
         raise ScenarioError(f"{p}: unknown key(s) {', '.join(sorted(unknown))}; known: {', '.join(sorted(_KNOWN_KEYS))}")
