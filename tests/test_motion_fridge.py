@@ -9,6 +9,8 @@ import pytest
 
 from stamp.planner.app.bench_motion import scene_spec
 from stamp.planner.motion.manager import BehaviorManager
+from stamp.planner.motion.floor import split_door
+from stamp.planner.motion.message import build_message
 from stamp.sim.perception import world_view
 from stamp.sim.world import World
 
@@ -113,3 +115,26 @@ def test_milk_on_the_tray_then_the_tray_by_its_handle_to_the_person(fridge):
     states = _states(w)
     assert {"belowOf(obj_tray,obj_milk)", "graspedBy(obj_human,obj_milk)", "graspedBy(obj_human,obj_tray)"} <= set(states)
     assert not any(a.startswith("graspedBy(right_hand") for a in states), "the robot still holds it"
+
+
+@pytest.mark.parametrize("degrees", [30, 60, 90])
+def test_the_floor_map_covers_the_open_door_leaf_to_its_free_edge(degrees):
+    # the leaf runs from the hinge along the door, not towards the handle that stands off its face: the
+    # far edge was left out once, and the arms swept it shut while the base drove round the open door
+    w = _world()
+    try:
+        body, joint = w.body_id("obj_fridge"), w.door_joint("obj_fridge")
+        w.client.resetJointState(body, joint, math.radians(degrees))
+        msg = build_message("approach_base", ("obj_fridge",), (), world_view(w), "MoveBase", ((), ()))
+        fridge = msg.target_object
+        leaf = split_door(fridge)[1:]
+        lo, hi = w.client.getAABB(body, joint)
+        hinge = fridge.hinge[0][:2]
+        corners = [(x, y) for x in (lo[0], hi[0]) for y in (lo[1], hi[1])]
+        far = max(corners, key=lambda c: math.dist(c, hinge))  # the free edge, on the leaf
+        d = math.dist(far, hinge)
+        for f in (0.25, 0.5, 0.75, (d - 0.01) / d):
+            p = (hinge[0] + (far[0] - hinge[0]) * f, hinge[1] + (far[1] - hinge[1]) * f)
+            assert any(b[0] <= p[0] <= b[2] and b[1] <= p[1] <= b[3] for b in leaf), (degrees, f, p)
+    finally:
+        w.close()

@@ -22,6 +22,7 @@ BASE_CLEARANCE = 0.03
 BASE_HEIGHT = 0.35  # objects whose box starts above this pass over the base (things on tables)
 DOOR_CLOSED = math.radians(10.0)
 ARMS_CENTRE, ARMS_HALF = (0.33, -0.015), (0.12, 0.265)  # the arms at home, in the base frame (m)
+LEAF_PAST_HANDLE = 0.08  # a door leaf reaches this far past its handle (the handle sits near its free edge)
 STANCE_REACH = (0.22, 0.45)  # drawn stances: the acting shoulder this far (horizontally) from where the next arm action works
 
 
@@ -52,7 +53,9 @@ def split_door(o: ObjectMsg) -> list[tuple[float, float, float, float]]:
     """An open door's cabinet and its door leaf as separate boxes (their union box would hide the opening).
 
     The cabinet is the union box cut at the hinge's plane (exact for a cabinet square to the world
-    axes); the leaf is a row of small boxes from the hinge to just past the handle.
+    axes); the leaf is a row of small boxes from the hinge along the leaf (the closed leaf lies across
+    the front, the open one turned out by the door's angle) to past the handle, and one box round the
+    handle, which stands off the leaf's face.
     """
     x0, y0, x1, y1 = o.box[0][0], o.box[0][1], o.box[1][0], o.box[1][1]
     front, handle = front_of(o), o.affordance("door_handle")
@@ -66,12 +69,16 @@ def split_door(o: ObjectMsg) -> list[tuple[float, float, float, float]]:
     else:
         cut[k] = max(cut[k], h[k] - 0.03)
     out = [tuple(cut)]
-    d = np.asarray(handle.pose.xyz[:2]) - h
-    length = float(np.linalg.norm(d)) + 0.06
-    u = d / max(float(np.linalg.norm(d)), 1e-9)
+    hp = np.asarray(handle.pose.xyz[:2])
+    across = np.array([-front[1], front[0]])  # the closed leaf's direction, towards the handle's side
+    if float(np.dot(hp - h, across)) < 0:
+        across = -across
+    a = float(o.door_angle)
+    u = min((math.cos(a) * across + s * math.sin(a) * front for s in (1.0, -1.0)),
+            key=lambda d: -float(np.dot(d, front)))  # turned out in front of the cabinet
+    length = float(np.dot(hp - h, u)) + LEAF_PAST_HANDLE
     n = int(math.ceil(length / 0.05))
-    for i in range(n + 1):
-        p = h + u * (length * i / n)
+    for p in [h + u * (length * i / n) for i in range(n + 1)] + [hp]:
         out.append((p[0] - 0.03, p[1] - 0.03, p[0] + 0.03, p[1] + 0.03))
     return out  # type: ignore[return-value]
 
