@@ -422,7 +422,11 @@ ended_when(N, S) :- seen_when(N, S).
 %   plan has moved it, as if perception had seen it obstruct O -- the next plan relocates it first;
 % - after driving to P, an arm motion there found no way with nothing movable in the way: standing there
 %   does not count (unsettled/1: drive to P again), and the next base move to P avoids that stance.
-in_way(X, O) :- motion_failure(N, _, O), blocked_by(N, X), graspable(X), X != O, not relocated_after(X, N).
+%   (not the object a relocation of O was to free: it stands behind O, and moving O aside past it is a
+%   matter of where the base stands or which hand moves O)
+in_way(X, O) :- motion_failure(N, _, O), blocked_by(N, X), graspable(X), X != O, not relocated_after(X, N),
+                not freeing(N, O, X).
+freeing(N, O, X) :- failed(N, motion, relocate_obstacle(_, O, X, _), _).
 relocated_after(X, N) :- motion_failure(N, _, _), done(M, _, relocate_obstacle(_, X, _, _)), M > N.
 moved_away(N) :- motion_failure(N, _, O), in_way(_, O).
 unsettled(P) :- failed(N, motion, A, _), pre(A, baseAt(P)), drove(N, P), motion_failure(N, K, _), stance_bound(K),

@@ -115,3 +115,23 @@ def test_a_plan_revised_for_what_an_action_revealed_spends_no_retry() -> None:
     assert any(f.startswith("seen_when(1,obstruct(obj_lid,obj_cup))") for f in rec.feedback) and "revised(1)" in rec.feedback
     assert rec.executed == ["open_door(right_hand,obj_box)", "relocate_obstacle(right_hand,obj_lid,obj_cup)",
                             "approach_arm(right_hand,obj_cup)"]
+
+
+def test_a_relocation_blocked_by_what_it_frees_stands_elsewhere_and_moves_nothing_else_first() -> None:
+    # moving the juice aside met the milk behind it (the object the move was to free): the milk is not
+    # "in the juice's way" to be relocated first -- the failure counts against the stance
+    init, goal, facts = problem("kitchen_fridge_replan")
+    move = PrimitiveAction("relocate_obstacle", ("right_hand", "obj_juice", "obj_milk", "obj_fridge"), "RelocateObstacle", (),
+                           compound="relocate_obstacle(right_hand,obj_juice,obj_milk,obj_fridge)")
+    fb = ["done(1,1,approach_base(obj_fridge))",
+          *motion_failure_facts(1, {"kind": "blocked", "subject": "obj_juice", "blockers": ["obj_milk"], "stance": [1.69, 1.64, 0.0]}),
+          *failure_facts(1, "motion", move, "goal in collision")]
+    r = plan(init, goal, [*facts, *fb])
+    assert r.plan is not None, r.messages
+    steps = r.plan.as_strings()
+    assert not any(a.startswith("relocate_obstacle(") and ",obj_milk,obj_juice," in a for a in steps), steps
+    prims = decompose(r.plan)
+    drive = next(p for p in prims if p.name in ("approach_base", "move_base"))
+    move_at = next(i for i, p in enumerate(prims) if p.name == "relocate_obstacle")
+    assert prims.index(drive) < move_at  # drives to the fridge again before moving the juice ...
+    assert ("avoid_stance", "s(1690,1640)") in drive.constraints  # ... but not to where it failed
