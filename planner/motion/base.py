@@ -22,6 +22,11 @@ from stamp.sim.types import ARM_JOINTS, BASE_JOINTS, TOOL_LINKS, WAIST_JOINTS
 
 CARRY_LIFT = 0.05  # a held object leaves its support by this much before the base drives
 QUICK_BASE_S = 0.15  # s: the RRT-Connect try of a base path
+# A floor-map check is a few box tests (tens of microseconds, against a few hundred for an arm's
+# collision query), so a base query's budget in checks is its own: enough for RRT* to find the way
+# round an open door's leaf, about a second at most.
+QUICK_BASE_CHECKS = 4000
+BASE_CHECKS = 25000
 GOOD_BASE = 1.25  # RRT* stops at a path this much longer than the straight line (+20 cm)
 RIDER_TILT = math.radians(6.0)  # a carried tray tilts no more than this while something stands on it
 STOWED = 0.15  # rad: an arm this near its home posture is left as it is
@@ -341,10 +346,10 @@ def _base_path(rec: Recorder, bounds: tuple[float, float, float, float], valid: 
 
     straight = math.dist(start[:2], goal[:2])
     quick = rec.add(plan_se2(bounds, valid, start, goal, replace(opts, planner="rrtconnect", time_limit=QUICK_BASE_S,
-                                                                 seed=seed * 101 + len(rec.queries))))
+                                                                 max_checks=QUICK_BASE_CHECKS, seed=seed * 101 + len(rec.queries))))
     if quick.ok or opts.planner != "rrtstar":
         return quick  # shortcut-simplified: on a floor map with a few boxes it is near the shortest
-    return rec.add(plan_se2(bounds, valid, start, goal, replace(opts, seed=seed * 101 + len(rec.queries),
+    return rec.add(plan_se2(bounds, valid, start, goal, replace(opts, seed=seed * 101 + len(rec.queries), max_checks=BASE_CHECKS,
                                                                 cost_threshold=GOOD_BASE * straight + 0.2)))
 
 
