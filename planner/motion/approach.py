@@ -29,7 +29,7 @@ from stamp.planner.motion.results import (BLOCKED, GOAL_COLLISION, NO_IK, NO_PAT
                                     Recorder, Step)
 from stamp.planner.motion.samplers import Grasp, grasps
 from stamp.planner.motion.skills import (ARM_SPEED, LIFT_M, PREGRASP_M, SLOW, arm_joints, cartesian_path, check_segments,
-                                   ik_solutions, open_close_hand_step, plan_path, pose_chain, retreat, riders, supports_of, timed)
+                                   ik_solutions, lift_blocked, open_close_hand_step, plan_path, pose_chain, retreat, riders, supports_of, timed)
 
 TIGHT_M = 0.015  # an open hand this near something starts by backing out of it (the planner would search a narrow passage)
 MAX_GRASPS = 36  # grasp candidates tried per joint group (arm, arm and waist)
@@ -140,9 +140,9 @@ def _pick_checks(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, obj: ObjectMsg, 
             if up is None:
                 rec.reject("no straight lift")
                 return NO_IK
-            lifting = rec.watch(ctx.validity(names, held=[obj.name, *on], ignore=supports_of(msg, obj)))
-            if not check_segments(lifting, up[1:]):
-                rec.reject(f"the lift meets {lifting.last_hit}")
+            hit = lift_blocked(ctx, rec, names, [obj.name, *on], supports_of(msg, obj), up)
+            if hit is not None:
+                rec.reject(f"the lift meets {hit}")
                 return GOAL_COLLISION
             # the rest of the skill the grasp is for: a pour from here, a handover after the drive
             pour = next((m for m in before_drive(msg) if m.behavior == "PourObject" and (m.hand or hand) == hand), None)

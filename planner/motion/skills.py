@@ -168,12 +168,28 @@ def lift_path(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, names: t
     pose0 = ctx.tool_pose(hand)
     pose1 = ((pose0[0][0], pose0[0][1], pose0[0][2] + height), pose0[1])
     path = cartesian_path(ctx, hand, names, q0, pose0, pose1, n=4)
+    obj = next((o for o in (msg.target_object, *msg.dynamic_objects) if o is not None and o.name == held), None)
+    support = supports_of(msg, obj) if obj is not None else []
+    if obj is not None and not support:  # carried in the air already: the lift only adds clearance, if it is free
+        free = path is not None and lift_blocked(ctx, rec, names, [held, *riding], (), path) is None
+        return path if free else [tuple(q0)]
     if path is None:
         return None
-    obj = msg.target_object if msg.target_object is not None and msg.target_object.name == held else None
-    support = supports_of(msg, obj) if obj is not None else []
-    v = rec.watch(ctx.validity(names, held=[held, *riding], ignore=support))
-    return path if check_segments(v, path) else None
+    return path if lift_blocked(ctx, rec, names, [held, *riding], support, path) is None else None
+
+
+def lift_blocked(ctx: Ctx, rec: Recorder, names: Sequence[str], carried: Sequence[str], support: Sequence[str],
+                 path: Sequence[Config]) -> str | None:
+    """What a lift ``path`` of the carried objects meets ("" if unknown), None if it is free: off the
+    support, which may touch them at the start, then free of everything, the support too (a cabinet's
+    shelf is one body with its walls and ceiling)."""
+    off = rec.watch(ctx.validity(names, held=list(carried), ignore=support))
+    if not check_segments(off, path[:2] if support else path):
+        return off.last_hit or ""
+    if not support or len(path) < 3:
+        return None
+    free = rec.watch(ctx.validity(names, held=list(carried)))
+    return None if check_segments(free, [path[1], *path[1:]]) else free.last_hit or ""
 
 
 def held_as_now(ctx: Ctx, msg: BehaviorMessage, hand: str) -> ObjectMsg | None:
