@@ -28,6 +28,7 @@ from stamp.planner.motion.skills import (ARM_SPEED, SLOW, SUPPORT_GAP_M, arm_joi
 from stamp.sim.types import WAIST_JOINTS
 
 ABOVE_M = 0.06  # the object comes down onto its place from this high
+LOW_ABOVE_M = 0.025  # ... or from this high where there is no room above it
 DROP_M = 0.01  # ... and is let go this high over it
 MAX_PLACES = 40  # places tried per joint group
 PLACE_BUDGET = 12000  # collision checks a put-down may spend
@@ -138,7 +139,12 @@ def put_down(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, obj: Obje
                 reason, kind = why, NO_PLACE
                 rec.reject("place means the wrong thing")
                 continue
-            for q_above in ik_solutions(ctx, hand, above, seeds=[start], use_waist=waist, n=2):
+            # from above the place, or (a shelf under a ceiling, a cabinet's side) from just above it
+            tops = [(h, tool_for_place(obj, tool, pl, h)) for h in (ABOVE_M, LOW_ABOVE_M)]
+            sols = [(h, top, q) for h, top in tops for q in ik_solutions(ctx, hand, top, seeds=[start], use_waist=waist, n=2)]
+            if not sols:
+                rec.reject("no IK above the place")
+            for h, above, q_above in sols:
                 down = cartesian_path(ctx, hand, jn, q_above, above, tool_for_place(obj, tool, pl), n=3, use_waist=waist)
                 if down is None:
                     rec.reject("no straight way down")
@@ -156,9 +162,10 @@ def put_down(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, obj: Obje
                 if release:  # once it lets go, the hand backs off it
                     with ctx.assume(jn, down[-1], {}):
                         back = retreat(ctx, hand, jn, down[-1])
-                        if back is None or not check_segments(rec.watch(ctx.validity(jn, ignore=[obj.name])), back[1:]):
+                        free = rec.watch(ctx.validity(jn, ignore=[obj.name]))
+                        if back is None or not check_segments(free, back[1:]):
                             reason, kind = GOAL_COLLISION, BLOCKED
-                            rec.reject("the hand's retreat blocked")
+                            rec.reject("no IK for the hand's retreat" if back is None else f"the hand's retreat blocked ({free.last_hit})")
                             continue
                 why = frees(pl) if frees is not None else None
                 if why is not None:
