@@ -29,7 +29,7 @@ from stamp.planner.motion.results import (BLOCKED, GOAL_COLLISION, NO_IK, NO_PAT
                                     Recorder, Step)
 from stamp.planner.motion.samplers import Grasp, grasps
 from stamp.planner.motion.skills import (ARM_SPEED, LIFT_M, PREGRASP_M, SLOW, arm_joints, cartesian_path, check_segments,
-                                   ik_solutions, lift_blocked, open_close_hand_step, plan_path, pose_chain, retreat, riders, supports_of, timed)
+                                   ik_solutions, lift_blocked, lift_rises, open_close_hand_step, plan_path, pose_chain, retreat, riders, support_surfaces, supports_of, timed, touching)
 
 TIGHT_M = 0.015  # an open hand this near something starts by backing out of it (the planner would search a narrow passage)
 MAX_GRASPS = 36  # grasp candidates tried per joint group (arm, arm and waist)
@@ -48,8 +48,7 @@ def holdable_parts(obj: ObjectMsg, kind: str = "") -> list[AffordanceMsg]:
 
 def floor_under(msg: BehaviorMessage, obj: ObjectMsg) -> float:
     """The support surface under ``obj``: the top of what it stands on, else its own bottom."""
-    tops = [o.box[1][2] for o in (*msg.static_objects, *msg.dynamic_objects) if o.name in supports_of(msg, obj)]
-    return max(tops, default=obj.box[0][2])
+    return max((top for _, top in support_surfaces(msg, obj)), default=obj.box[0][2])
 
 
 def door_swing_ok(ctx: Ctx, hand: str, names: tuple[str, ...], q: tuple[float, ...], obj: ObjectMsg, waist: bool) -> bool:
@@ -135,12 +134,17 @@ def _pick_checks(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, obj: ObjectMsg, 
         on = riders(msg, obj.name)
         with ctx.assume(names, q_grasp, {o: hand for o in (obj.name, *on)}):
             tp = ctx.tool_pose(hand)
-            up = cartesian_path(ctx, hand, names, q_grasp, tp, ((tp[0][0], tp[0][1], tp[0][2] + LIFT_M), tp[1]),
-                                n=3, use_waist=waist)
+            hit, up = "", None
+            for rise in lift_rises(msg, obj, LIFT_M):  # straight up, or up and away from a neighbour it touches
+                up = cartesian_path(ctx, hand, names, q_grasp, tp, (tuple(float(a + b) for a, b in zip(tp[0], rise)), tp[1]),
+                                    n=3, use_waist=waist)
+                hit = (lift_blocked(ctx, rec, names, [obj.name, *on], supports_of(msg, obj), up, [o.name for o in touching(msg, obj)])
+                       if up is not None else "")
+                if hit is None:
+                    break
             if up is None:
                 rec.reject("no straight lift")
                 return NO_IK
-            hit = lift_blocked(ctx, rec, names, [obj.name, *on], supports_of(msg, obj), up)
             if hit is not None:
                 rec.reject(f"the lift meets {hit}")
                 return GOAL_COLLISION

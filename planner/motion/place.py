@@ -276,7 +276,9 @@ def relocate_obstacle(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baselin
         return rec.fail(f"{obj.name} stands on no surface to set it down on", NO_PLACE, obj.name, hand)
     surface, owner = under
     judge, frees = _judge(ctx, msg, obj), _frees(ctx, msg, obj, msg.destination, hand)
-    grasp = approach_to_object(replace(msg, destination=None), ctx, opts, baseline)
+    # the grasp is the object's own (no destination of its own), with the blocked object still in the scene
+    behind = (msg.destination,) if msg.destination is not None else ()
+    grasp = approach_to_object(replace(msg, destination=None, dynamic_objects=(*msg.dynamic_objects, *behind)), ctx, opts, baseline)
     rec.absorb(grasp)
     if not grasp.ok:
         return replace(grasp, behavior="RelocateObstacle", planning_time=rec.done([]).planning_time)

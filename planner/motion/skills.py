@@ -26,6 +26,8 @@ Config = tuple[float, ...]
 
 PREGRASP_M = 0.10  # the final approach: a straight 10 cm along the tool axis
 LIFT_M = 0.07  # a held object leaves its support by this much
+TOUCH_M = 0.005  # boxes this near count as touching (a neighbour a lift would scrape)
+LIFT_AWAY_M = 0.02  # ... which the lift then moves away from
 ARM_SPEED = 0.6  # fraction of the joint velocity limits used for free motions
 SLOW = 0.25  # ... and for contact motions (final approach, lift, tilt, door arc)
 JUMP_RAD = 0.6  # a larger joint change between two waypoints of a straight move is a branch flip
@@ -130,15 +132,35 @@ def retreat(ctx: Ctx, hand: str, names: tuple[str, ...], q: Config, dist: float 
 
 
 def supports_of(msg: BehaviorMessage, obj: ObjectMsg) -> list[str]:
-    """Objects ``obj`` rests on: their box top near its bottom, overlapping it in xy."""
+    """Objects ``obj`` rests on: their box top near its bottom, overlapping it in xy, or a support
+    surface of theirs under it (a shelf inside a cabinet)."""
+    return [name for name, _ in support_surfaces(msg, obj)]
+
+
+def support_surfaces(msg: BehaviorMessage, obj: ObjectMsg) -> list[tuple[str, float]]:
+    """What ``obj`` rests on and the height of the surface it rests on there."""
     out = []
     for o in (*msg.static_objects, *msg.dynamic_objects, *((msg.destination,) if msg.destination else ())):
         if o.name == obj.name:
             continue
         overlap = all(o.box[0][i] < obj.box[1][i] and obj.box[0][i] < o.box[1][i] for i in (0, 1))
-        if overlap and o.box[0][2] < obj.box[0][2] + 0.01 and abs(o.box[1][2] - obj.box[0][2]) < SUPPORT_GAP_M:
-            out.append(o.name)
+        if not overlap:
+            continue
+        if o.box[0][2] < obj.box[0][2] + 0.01 and abs(o.box[1][2] - obj.box[0][2]) < SUPPORT_GAP_M:
+            out.append((o.name, o.box[1][2]))
+            continue
+        shelf = next((a for a in o.affordances if a.kind == "support" and _stands_on(obj, a)), None)
+        if shelf is not None:  # a shelf inside a cabinet: the cabinet's box top is far above it
+            out.append((o.name, shelf.pose.xyz[2] - shelf.size[2] / 2))
     return out
+
+
+def _stands_on(obj: ObjectMsg, a: Any) -> bool:
+    """``obj``'s bottom is on the support affordance ``a``'s surface, its centre over the surface."""
+    c = (np.asarray(obj.box[0]) + np.asarray(obj.box[1])) / 2
+    surface = a.pose.xyz[2] - a.size[2] / 2
+    over = all(abs(c[i] - a.pose.xyz[i]) <= a.size[i] / 2 for i in (0, 1))
+    return over and abs(surface - obj.box[0][2]) < SUPPORT_GAP_M
 
 
 def riders(msg: BehaviorMessage, held: str) -> list[str]:
@@ -166,27 +188,62 @@ def lift_path(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, names: t
     ``riding`` (planned as held by the same hand) goes up with it."""
     q0 = ctx.joint_positions(names)
     pose0 = ctx.tool_pose(hand)
-    pose1 = ((pose0[0][0], pose0[0][1], pose0[0][2] + height), pose0[1])
-    path = cartesian_path(ctx, hand, names, q0, pose0, pose1, n=4)
     obj = next((o for o in (msg.target_object, *msg.dynamic_objects) if o is not None and o.name == held), None)
     support = supports_of(msg, obj) if obj is not None else []
-    if obj is not None and not support:  # carried in the air already: the lift only adds clearance, if it is free
-        free = path is not None and lift_blocked(ctx, rec, names, [held, *riding], (), path) is None
-        return path if free else [tuple(q0)]
-    if path is None:
-        return None
-    return path if lift_blocked(ctx, rec, names, [held, *riding], support, path) is None else None
+    beside = [o.name for o in touching(msg, obj)]
+    for rise in lift_rises(msg, obj, height):
+        pose1 = (tuple(float(a + b) for a, b in zip(pose0[0], rise)), pose0[1])
+        path = cartesian_path(ctx, hand, names, q0, pose0, pose1, n=4)
+        if obj is not None and not support:  # carried in the air already: the lift only adds clearance, if it is free
+            free = path is not None and lift_blocked(ctx, rec, names, [held, *riding], (), path) is None
+            return path if free else [tuple(q0)]
+        if path is not None and lift_blocked(ctx, rec, names, [held, *riding], support, path, beside) is None:
+            return path
+    return None
+
+
+def touching(msg: BehaviorMessage, obj: ObjectMsg | None) -> list[ObjectMsg]:
+    """The neighbours ``obj`` stands against (the milk and the juice side by side on a shelf): boxes beside
+    it within TOUCH_M, not under it (its support), above it, or round it (a cabinet)."""
+    out: list[ObjectMsg] = []
+    if obj is None:
+        return out
+    for o in (*msg.static_objects, *msg.dynamic_objects, *((msg.destination,) if msg.destination else ())):
+        if o.name == obj.name or o.box[1][2] <= obj.box[0][2] + 0.01 or o.box[0][2] >= obj.box[1][2]:
+            continue
+        gap = max(max(o.box[0][i] - obj.box[1][i], obj.box[0][i] - o.box[1][i]) for i in (0, 1))
+        inside = all(o.box[0][i] <= obj.box[0][i] and obj.box[1][i] <= o.box[1][i] for i in (0, 1))
+        if gap < TOUCH_M and not inside:
+            out.append(o)
+    return out
+
+
+def lift_rises(msg: BehaviorMessage, obj: ObjectMsg | None, height: float) -> list[tuple[float, float, float]]:
+    """How a lift moves the object: straight up; and, when it stands against a neighbour, up and a
+    little away from what it touches."""
+    out = [(0.0, 0.0, height)]
+    if obj is None:
+        return out
+    away = np.zeros(2)
+    c = (np.asarray(obj.box[0][:2]) + np.asarray(obj.box[1][:2])) / 2
+    for o in touching(msg, obj):
+        d = c - (np.asarray(o.box[0][:2]) + np.asarray(o.box[1][:2])) / 2
+        away += d / max(float(np.linalg.norm(d)), 1e-9)
+    n = float(np.linalg.norm(away))
+    if n > 1e-6:
+        out.append((float(away[0] / n * LIFT_AWAY_M), float(away[1] / n * LIFT_AWAY_M), height))
+    return out
 
 
 def lift_blocked(ctx: Ctx, rec: Recorder, names: Sequence[str], carried: Sequence[str], support: Sequence[str],
-                 path: Sequence[Config]) -> str | None:
+                 path: Sequence[Config], beside: Sequence[str] = ()) -> str | None:
     """What a lift ``path`` of the carried objects meets ("" if unknown), None if it is free: off the
-    support, which may touch them at the start, then free of everything, the support too (a cabinet's
-    shelf is one body with its walls and ceiling)."""
-    off = rec.watch(ctx.validity(names, held=list(carried), ignore=support))
+    support and the neighbours ``beside`` it, which may touch it at the start, then free of everything,
+    the support too (a cabinet's shelf is one body with its walls and ceiling)."""
+    off = rec.watch(ctx.validity(names, held=list(carried), ignore=[*support, *beside]))
     if not check_segments(off, path[:2] if support else path):
         return off.last_hit or ""
-    if not support or len(path) < 3:
+    if not (support or beside) or len(path) < 3:
         return None
     free = rec.watch(ctx.validity(names, held=list(carried)))
     return None if check_segments(free, [path[1], *path[1:]]) else free.last_hit or ""
