@@ -208,3 +208,13 @@ def test_a_grasp_is_kept_only_if_the_handover_after_the_drive_can_follow(cup_wor
     overhead = _replace(later[1], goal_name="person_hand", goal_position=Pose6D((g0.xyz[0], g0.xyz[1], g0.xyz[2] + 1.5)), person_reach=(),
                         person_arcs=())
     assert not handover_follows(ctx, later[0], overhead, "right_hand", names, q, g.pose())
+
+
+def test_a_base_move_stays_where_the_next_arm_action_can_be_done_from_if_no_stance_nearer_serves():
+    # case 4, seed 0: the floor map leaves no stance within reach of the person's held-out hand; the
+    # handover can be made from the table, so the base move stays (no drive, no stow) instead of failing
+    # and spending a retry on the same handover from there
+    out = run_command("Give me a cup", RunOptions(context=("extendedHand(obj_human,right)",), seed=0, randomize=1.0))
+    assert out["success"] and out["retries"] == 0, out["replans"]
+    assert [p for p in out["executed"] if p.startswith("approach_base(obj_human")], out["executed"]
+    assert "graspedBy(obj_human,obj_cup)" in out["final_states"]

@@ -14,7 +14,7 @@ from stamp.planner.motion.ompl_backend import PlanOptions
 from stamp.planner.motion.context import Ctx
 from stamp.planner.motion.lookahead import (FEASIBLE, MOVABLE_IN_WAY, WAIST_BLIND, arm_actions, feasible_for_all, home_yaw_towards, stow_end,
                                       target_point)
-from stamp.planner.motion.stand import MAX_LOOK, stance_pool, stand_validity
+from stamp.planner.motion.stand import AVOID_M, MAX_LOOK, stance_pool, stand_validity
 from stamp.planner.motion.floor import BASE_CLEARANCE, base_validity, footprints, in_base_frame, rect_hits_box
 from stamp.planner.motion.results import GOAL_COLLISION, NO_PATH, NO_STANCE, NO_WAY, MotionResult, Recorder, Step
 from stamp.planner.motion.skills import arm_joints, cartesian_path, check_segments, plan_path, riders, supports_of, timed
@@ -390,6 +390,12 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
     sh = in_base_frame(ctx, ctx.shoulder(nxt.hand or "right_hand")) if nxt is not None else (0.0, 0.0)
     goals = stance_pool(msg, goal_valid, offer_valid, point, home_yaw_towards(start, point) if point is not None else 0.0, sh,
                         opts.seed, _offer_point(ctx, msg, stow), baseline, MAX_LOOK if serve else None)
+    here = (float(start[0]), float(start[1]), float(start[2]))
+    if serve and here not in goals and valid(here) and not any(math.hypot(here[0] - x, here[1] - y) < AVOID_M
+                                                               for x, y in msg.avoid_stances):
+        stay = [here]  # last of all: where the base stands, if the next arm action can be done from there
+    else:
+        stay = []
     if not goals and point is None:
         return rec.fail(GOAL_COLLISION if msg.target_object else "no goal position", NO_STANCE,
                         msg.target_object.name if msg.target_object else "")
@@ -413,22 +419,23 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         if not serve:
             yield from pool
             return
-        for waist in (False, True):
-            for g in pool:
-                if g in tried:
-                    continue
-                key = (g, waist if not all(m.behavior in WAIST_BLIND for m in serve) else None)
-                if key not in verdicts:
-                    verdicts[key] = feasible_for_all(ctx, rec, g, serve, arms, msg.person_reach, waist)
-                elif waist:
-                    continue  # the same verdict as without the waist: said already
-                verdict = verdicts[key]
-                if verdict == FEASIBLE:
-                    yield g
-                    continue
-                rec.reject(f"{nxt.action} {verdict} from there{'' if waist else ' (arm alone)'}")  # type: ignore[union-attr]
-                if verdict == MOVABLE_IN_WAY and g not in fallback:
-                    fallback.append(g)
+        for waist, g in [*((w, g) for w in (False, True) for g in pool), *((w, g) for g in stay for w in (False, True))]:
+            if g in tried:
+                continue
+            key = (g, waist if not all(m.behavior in WAIST_BLIND for m in serve) else None)
+            if key not in verdicts:
+                # staying where it stands, the arms need not stow: judged as they are
+                now = arms if g != here else dict(zip(arms, ctx.joint_positions(tuple(arms))))
+                verdicts[key] = feasible_for_all(ctx, rec, g, serve, now, msg.person_reach, waist)
+            elif waist:
+                continue  # the same verdict as without the waist: said already
+            verdict = verdicts[key]
+            if verdict == FEASIBLE:
+                yield g
+                continue
+            rec.reject(f"{nxt.action} {verdict} from there{'' if waist else ' (arm alone)'}")  # type: ignore[union-attr]
+            if verdict == MOVABLE_IN_WAY and g not in fallback:
+                fallback.append(g)
         reason, kind = f"no stance from which {nxt.action} is feasible", NO_STANCE  # type: ignore[union-attr]
         yield from fallback[:MAX_FALLBACK]
 
@@ -437,9 +444,11 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
             continue
         tried.add(g)
         rec.candidates += 1
+        if g == here:  # the next arm action can be done from here: no drive, no stow
+            return rec.done([], goal=g)
         pre = (g[0] - 0.25 * math.cos(g[2]), g[1] - 0.25 * math.sin(g[2]), g[2])  # back off along the heading
         last = [pre, g]
-        if not valid(pre):
+        if not valid(pre) or g == here:
             last = [g]
         res = _base_path(rec, bounds, valid, start, last[0], base_opts, opts.seed)
         if not res.ok:
