@@ -15,7 +15,7 @@ import itertools
 import math
 import random
 from dataclasses import replace
-from typing import Any, Iterator
+from typing import Any, Iterator, Sequence
 
 import numpy as np
 
@@ -90,6 +90,23 @@ class _Candidates:
             out = list(out)
             random.Random(self.seed).shuffle(out)
         return out
+
+
+class _WaistHeld:
+    """A validity function over waist and arm used for the arm alone, the waist held at ``w``."""
+
+    def __init__(self, valid: Any, w: tuple[float, ...]) -> None:
+        self.valid, self.w = valid, w
+
+    def __call__(self, q: Sequence[float]) -> bool:
+        return self.valid(self.w + tuple(q))
+
+    def preserved(self) -> Any:
+        return self.valid.preserved()
+
+    @property
+    def last_hit(self) -> str:
+        return self.valid.last_hit
 
 
 def _back_out(ctx: Ctx, hand: str, names: tuple[str, ...], start: tuple[float, ...], valid: Any, waist: bool) -> list | None:
@@ -185,6 +202,10 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
             # free, but round what it just let go (a carton put down): planning out of there is a narrow passage
             tight = not free or not ctx.validity(names, margin=TIGHT_M)(start)
         back = _back_out(ctx, hand, names, start, valid, waist) if tight else None
+        if back is None and tight and waist:  # the arm alone backs out (turning the waist swings the other arm round)
+            w = tuple(start[:len(start) - len(arm_joints(hand))])
+            arm_back = _back_out(ctx, hand, arm_joints(hand), tuple(start[len(w):]), _WaistHeld(valid, w), False)
+            back = [w + tuple(q) for q in arm_back] if arm_back is not None else None
         if back is None and not free:
             reason = GOAL_COLLISION
             continue
