@@ -49,7 +49,10 @@ def _handover_points(msg: BehaviorMessage, ctx: Ctx, hand: str, dual: bool = Fal
         lift = np.array([0.0, 0.0, HAND_CLEARANCE])
         out = [g + u * d + lift + np.array([0.0, 0.0, dz]) for d in (0.03, 0.0, 0.05, -0.03, -0.05) for dz in (0.0, 0.01)]
         # lower along the arm's sweep the person reaches less far: where a tray is carried, below the shoulders
-        lower = [np.asarray(p, float) + lift + u * d for p in msg.person_reach[1:] for d in (0.03, 0.0)]
+        # (a tray to the bottom of the sweep, the hand under its flat middle; anything else not there, where the
+        # hand cannot come up under it)
+        sweep = msg.person_reach[1:] if level else msg.person_reach[1:-1]
+        lower = [np.asarray(p, float) + lift + u * d for p in sweep for d in (0.03, 0.0)]
         return out + lower if not level else lower + out
     s = np.asarray(ctx.shoulder(hand), float)
     if dual:  # both hands work in front of the chest, between the shoulders
