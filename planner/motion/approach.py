@@ -152,11 +152,11 @@ def _pick_checks(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, obj: ObjectMsg, 
         with ctx.assume(names, q_grasp, {o: hand for o in (obj.name, *on)}):
             tp = ctx.tool_pose(hand)
             hit, up = "", None
+            support, beside = supports_of(msg, obj), [o.name for o in touching(msg, obj)]
             for rise in lift_rises(msg, obj, LIFT_M):  # straight up, or up and away from a neighbour it touches
                 up = cartesian_path(ctx, hand, names, q_grasp, tp, (tuple(float(a + b) for a, b in zip(tp[0], rise)), tp[1]),
                                     n=3, use_waist=waist)
-                hit = (lift_blocked(ctx, rec, names, [obj.name, *on], supports_of(msg, obj), up, [o.name for o in touching(msg, obj)])
-                       if up is not None else "")
+                hit = lift_blocked(ctx, rec, names, [obj.name, *on], support, up, beside) if up is not None else ""
                 if hit is None:
                     break
             if up is None:

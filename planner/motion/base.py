@@ -448,7 +448,7 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
             return rec.done([], goal=g)
         pre = (g[0] - 0.25 * math.cos(g[2]), g[1] - 0.25 * math.sin(g[2]), g[2])  # back off along the heading
         last = [pre, g]
-        if not valid(pre) or g == here:
+        if not valid(pre):
             last = [g]
         res = _base_path(rec, bounds, valid, start, last[0], base_opts, opts.seed)
         if not res.ok:

@@ -74,8 +74,8 @@ def split_door(o: ObjectMsg) -> list[tuple[float, float, float, float]]:
     if float(np.dot(hp - h, across)) < 0:
         across = -across
     a = float(o.door_angle)
-    u = min((math.cos(a) * across + s * math.sin(a) * front for s in (1.0, -1.0)),
-            key=lambda d: -float(np.dot(d, front)))  # turned out in front of the cabinet
+    u = max((math.cos(a) * across + s * math.sin(a) * front for s in (1.0, -1.0)),
+            key=lambda d: float(np.dot(d, front)))  # turned out in front of the cabinet
     length = float(np.dot(hp - h, u)) + LEAF_PAST_HANDLE
     n = int(math.ceil(length / 0.05))
     for p in [h + u * (length * i / n) for i in range(n + 1)] + [hp]:

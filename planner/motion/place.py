@@ -24,7 +24,7 @@ from stamp.planner.motion.ompl_backend import PlanOptions
 from stamp.planner.motion.results import (BLOCKED, GOAL_COLLISION, NO_IK, NO_PLACE, NOT_HELD, MotionResult, Recorder, Step)
 from stamp.planner.motion.samplers import Placement, placements
 from stamp.planner.motion.skills import (ARM_SPEED, SLOW, SUPPORT_GAP_M, arm_joints, cartesian_path, centre,
-                                   check_segments, held_as_now, ik_solutions, lift_path, plan_path, retreat, timed)
+                                   check_segments, held_as_now, ik_solutions, lift_path, over_surface, plan_path, retreat, timed)
 from stamp.sim.types import WAIST_JOINTS
 
 ABOVE_M = 0.06  # the object comes down onto its place from this high
@@ -47,24 +47,17 @@ def surface_under(msg: BehaviorMessage, obj: ObjectMsg) -> tuple[AffordanceMsg, 
             if a.kind != "support":
                 continue
             top = a.pose.xyz[2] - a.size[2] / 2
-            if abs(top - obj.box[0][2]) < SUPPORT_GAP_M and _over(a, c):
+            if abs(top - obj.box[0][2]) < SUPPORT_GAP_M and over_surface(a, c):
                 if best is None or abs(top - obj.box[0][2]) < best[0]:
                     best = (abs(top - obj.box[0][2]), a, o.name)
     return None if best is None else (best[1], best[2])
-
-
-def _over(a: AffordanceMsg, p: np.ndarray) -> bool:
-    from stamp.planner.motion.geometry import matrix_of
-
-    loc = matrix_of(a.pose).T @ (np.asarray(p) - np.asarray(a.pose.xyz))
-    return abs(loc[0]) <= a.size[0] / 2 and abs(loc[1]) <= a.size[1] / 2
 
 
 def occupied_on(msg: BehaviorMessage, surface: AffordanceMsg, skip: set[str]) -> list[tuple[float, float, float, float]]:
     """xy boxes of the movable things standing on ``surface`` (``skip`` left out)."""
     top = surface.pose.xyz[2] - surface.size[2] / 2
     return [(o.box[0][0], o.box[0][1], o.box[1][0], o.box[1][1]) for o in msg.dynamic_objects
-            if o.name not in skip and abs(o.box[0][2] - top) < 0.05 and _over(surface, centre(o))]
+            if o.name not in skip and abs(o.box[0][2] - top) < 0.05 and over_surface(surface, centre(o))]
 
 
 def footprint_half(obj: ObjectMsg) -> tuple[float, float]:
@@ -140,11 +133,11 @@ def put_down(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, obj: Obje
                 rec.reject("place means the wrong thing")
                 continue
             # from above the place, or (a shelf under a ceiling, a cabinet's side) from just above it
-            tops = [(h, tool_for_place(obj, tool, pl, h)) for h in (ABOVE_M, LOW_ABOVE_M)]
-            sols = [(h, top, q) for h, top in tops for q in ik_solutions(ctx, hand, top, seeds=[start], use_waist=waist, n=2)]
+            tops = [tool_for_place(obj, tool, pl, h) for h in (ABOVE_M, LOW_ABOVE_M)]
+            sols = [(top, q) for top in tops for q in ik_solutions(ctx, hand, top, seeds=[start], use_waist=waist, n=2)]
             if not sols:
                 rec.reject("no IK above the place")
-            for h, above, q_above in sols:
+            for above, q_above in sols:
                 down = cartesian_path(ctx, hand, jn, q_above, above, tool_for_place(obj, tool, pl), n=3, use_waist=waist)
                 if down is None:
                     rec.reject("no straight way down")

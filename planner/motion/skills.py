@@ -157,10 +157,15 @@ def support_surfaces(msg: BehaviorMessage, obj: ObjectMsg) -> list[tuple[str, fl
 
 def _stands_on(obj: ObjectMsg, a: Any) -> bool:
     """``obj``'s bottom is on the support affordance ``a``'s surface, its centre over the surface."""
-    c = (np.asarray(obj.box[0]) + np.asarray(obj.box[1])) / 2
-    surface = a.pose.xyz[2] - a.size[2] / 2
-    over = all(abs(c[i] - a.pose.xyz[i]) <= a.size[i] / 2 for i in (0, 1))
-    return over and abs(surface - obj.box[0][2]) < SUPPORT_GAP_M
+    return abs(a.pose.xyz[2] - a.size[2] / 2 - obj.box[0][2]) < SUPPORT_GAP_M and over_surface(a, centre(obj))
+
+
+def over_surface(a: Any, p: Sequence[float]) -> bool:
+    """The point ``p`` lies over (or under) the affordance box ``a``, in the box's own frame."""
+    from stamp.planner.motion.geometry import matrix_of
+
+    loc = matrix_of(a.pose).T @ (np.asarray(p) - np.asarray(a.pose.xyz))
+    return abs(loc[0]) <= a.size[0] / 2 and abs(loc[1]) <= a.size[1] / 2
 
 
 def riders(msg: BehaviorMessage, held: str) -> list[str]:
@@ -246,6 +251,7 @@ def lift_blocked(ctx: Ctx, rec: Recorder, names: Sequence[str], carried: Sequenc
     if not (support or beside) or len(path) < 3:
         return None
     free = rec.watch(ctx.validity(names, held=list(carried)))
+    # from the first waypoint on (checked itself too: the repeated first point is a zero-length segment)
     return None if check_segments(free, [path[1], *path[1:]]) else free.last_hit or ""
 
 
