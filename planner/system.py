@@ -217,12 +217,16 @@ _NAME = re.compile(r"^[a-z][A-Za-z0-9_]*$")
 
 def motion_failure_facts(attempt: int, failure: Mapping[str, Any]) -> list[str]:
     """What a behavior said about a motion it did not find, as facts for the rules (rules/README.md):
-    ``motion_failure(N, Kind, Subject)``, ``blocked_by(N, Body)``, ``failed_stance(N, X, Y)`` (mm)."""
+    ``motion_failure(N, Kind, Subject)``, ``blocked_by(N, Body)``, ``failed_hand(N, Hand)``,
+    ``failed_stance(N, X, Y)`` (mm)."""
     if not failure or not _NAME.match(str(failure.get("kind", ""))):
         return []
     subject = str(failure.get("subject") or "none")
     out = [f"motion_failure({attempt},{failure['kind']},{subject if _NAME.match(subject) else 'none'})"]
     out += [f"blocked_by({attempt},{b})" for b in failure.get("blockers", ()) if _NAME.match(str(b))]
+    hand = str(failure.get("hand") or "")
+    if _NAME.match(hand):
+        out.append(f"failed_hand({attempt},{hand})")
     stance = failure.get("stance")
     if stance:
         out.append(f"failed_stance({attempt},{round(stance[0] * 1000)},{round(stance[1] * 1000)})")

@@ -31,7 +31,7 @@
 
 #defined init/1.  #defined goal/1.  #defined isa/2.  #defined suitable/2.  #defined maybe/1.  #defined expand/1.
 #defined failed/4.  #defined failed_when/2.  #defined done/3.  #defined seen_when/2.  #defined revised/1.
-#defined motion_failure/3.  #defined blocked_by/2.  #defined failed_stance/3.
+#defined motion_failure/3.  #defined blocked_by/2.  #defined failed_stance/3.  #defined failed_hand/2.
 
 % ---------------------------------------------------------------- types (from the ontology) --
 hand(H)   :- isa(H, robot_hand).
@@ -78,9 +78,13 @@ preferred(right_hand).
 takes(A, O) :- action(A, hold_object), A = hold_object(H,O,P).
 takes(A, O) :- action(A, takeout_object), A = takeout_object(H,O,C).
 takes(A, X) :- action(A, relocate_obstacle), A = relocate_obstacle(H,X,O,P).
-prefers(A, H) :- takes(A, O), uses(A, H), init(sideOf(O, H)).
+% -- unless that hand found no stance from which to take O (the failure feedback below: no base pose on
+% the floor map lets it reach O): then the other hand is preferred for O in this command
+prefers(A, H) :- takes(A, O), uses(A, H), init(sideOf(O, H)), not stanceless(O, H).
 prefers(A, H) :- uses(A, H), preferred(H), not sided(A).
+prefers(A, H) :- takes(A, O), uses(A, H), hand(H), stanceless(O, H2), H != H2, not stanceless(O, H).
 sided(A) :- takes(A, O), init(sideOf(O, _)).
+sided(A) :- takes(A, O), stanceless(O, _).
 
 % ---------------------------------------------------------------- fluents -------------------
 fluent(openedHand, 1).   fluent(emptyHand, 1).    fluent(graspedBy, 2).   fluent(on, 2).
@@ -433,6 +437,9 @@ unsettled(P) :- failed(N, motion, A, _), pre(A, baseAt(P)), drove(N, P), motion_
                 not moved_away(N), not drove_after(N, P).
 avoid_stance(P, X, Y) :- failed(N, motion, A, _), pre(A, baseAt(P)), failed_stance(N, X, Y), motion_failure(N, K, _),
                          stance_bound(K), not moved_away(N).
+% - no base pose on the floor map let hand H reach O (no_stance about O, failed_hand H): H is stanceless for O,
+%   and the hand preference above turns to the other hand
+stanceless(O, H) :- motion_failure(N, no_stance, O), failed_hand(N, H), hand(H).
 % the failure kinds that say something about where the base stood (not "the message lacked a goal")
 stance_bound(unreachable). stance_bound(blocked). stance_bound(no_way).
 

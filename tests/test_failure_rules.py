@@ -135,3 +135,26 @@ def test_a_relocation_blocked_by_what_it_frees_stands_elsewhere_and_moves_nothin
     move_at = next(i for i, p in enumerate(prims) if p.name == "relocate_obstacle")
     assert prims.index(drive) < move_at  # drives to the fridge again before moving the juice ...
     assert ("avoid_stance", "s(1690,1640)") in drive.constraints  # ... but not to where it failed
+
+
+def test_a_hand_that_found_no_stance_for_an_object_hands_it_to_the_other_hand() -> None:
+    # the milk stands on the robot's left: the left hand takes it -- until no base pose by the fridge lets
+    # the left hand reach it (no_stance about the milk, failed_hand left_hand); then the right hand does
+    init, goal, facts = problem("kitchen_fridge_replan")
+    init = [*init, "sideOf(obj_milk,left_hand)"]
+    first = plan(init, goal, facts)
+    assert first.plan is not None and "takeout_object(left_hand,obj_milk,obj_fridge)" in first.plan.as_strings()
+    drive = PrimitiveAction("approach_base", ("obj_fridge",), "MoveBase", (),
+                            compound="takeout_object(left_hand,obj_milk,obj_fridge)")
+    fb = [*motion_failure_facts(1, {"kind": "no_stance", "subject": "obj_milk", "hand": "left_hand"}),
+          *failure_facts(1, "motion", drive, "no stance from which approach_arm is feasible")]
+    assert "failed_hand(1,left_hand)" in fb
+    r = plan(init, goal, [*facts, *fb])
+    assert r.plan is not None, r.messages
+    steps = r.plan.as_strings()
+    assert "takeout_object(right_hand,obj_milk,obj_fridge)" in steps, steps
+    # a failure of another kind (the stance was wrong, not the hand) keeps the hand on the milk's side
+    fb = [*motion_failure_facts(1, {"kind": "unreachable", "subject": "obj_milk", "hand": "left_hand"}),
+          *failure_facts(1, "motion", drive, "no IK solution")]
+    r = plan(init, goal, [*facts, *fb])
+    assert r.plan is not None and "takeout_object(left_hand,obj_milk,obj_fridge)" in r.plan.as_strings()
