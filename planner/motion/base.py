@@ -75,9 +75,12 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
     # the lift: what rides on the held object lifts with it; only the held one is checked (its support may touch it)
     valid = ctx.validity(names, held=[held], ignore=supports_of(msg, obj) + carried[1:])
     lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3)
-    if lifted is None or not check_segments(valid, lifted):
+    if lifted is not None and check_segments(valid, lifted):
+        steps = [timed(ctx, names, lifted, slow=0.25)]
+    elif supports_of(msg, obj):
         return None
-    steps = [timed(ctx, names, lifted, slow=0.25)]
+    else:  # carried in the air already (the drive before lifted it): the lift only adds clearance
+        lifted, up, steps = [tuple(q0)], p0, []
     # then the waist upright and the object drawn in, held in front of the shoulder
     both = tuple(WAIST_JOINTS) + names
     start = ctx.joint_positions(WAIST_JOINTS) + tuple(lifted[-1])
@@ -137,7 +140,7 @@ def _draw_in_level(ctx: Ctx, hand: str, names: tuple[str, ...], q: tuple[float, 
     sh = np.asarray(ctx.shoulder(hand))
     for reach in (0.34, 0.4, 0.28):
         end = (sh[0] + fwd[0] * reach, sh[1] + fwd[1] * reach, up[2])
-        path = cartesian_path(ctx, hand, names, q, (up, orn), (end, orn), n=8)
+        path = cartesian_path(ctx, hand, names, q, (up, orn), (end, orn), n=8, turn_tol=RIDER_TILT)
         if path is None:
             continue
         full = [tuple(ctx.joint_positions(WAIST_JOINTS)) + tuple(p) for p in path]

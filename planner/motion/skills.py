@@ -74,13 +74,15 @@ def check_segments(valid: Any, path: Sequence[Config], step: float = 0.01) -> bo
 
 
 def cartesian_path(ctx: Ctx, hand: str, names: Sequence[str], q0: Config, pose0: tuple[Sequence[float], Sequence[float]],
-                   pose1: tuple[Sequence[float], Sequence[float]], n: int = 6, use_waist: bool = False) -> list[Config] | None:
-    """Joint waypoints moving the tool on a straight line (and slerped orientation) pose0 -> pose1."""
+                   pose1: tuple[Sequence[float], Sequence[float]], n: int = 6, use_waist: bool = False,
+                   turn_tol: float | None = None) -> list[Config] | None:
+    """Joint waypoints moving the tool on a straight line (and slerped orientation) pose0 -> pose1
+    (``turn_tol``: each waypoint's turn within this of the line's, as :meth:`Ctx.ik` takes it)."""
     path = [tuple(q0)]
     for k in range(1, n + 1):
         t = k / n
         q = ctx.ik(hand, lerp(pose0[0], pose1[0], t), slerp(pose0[1], pose1[1], t), seeds=[path[-1]], use_waist=use_waist,
-                   quick=True)
+                   quick=True, turn_tol=turn_tol)
         if q is None or max(abs(a - b) for a, b in zip(q, path[-1])) > JUMP_RAD:  # a branch flip is no straight move
             return None
         path.append(tuple(q))

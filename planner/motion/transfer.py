@@ -131,10 +131,23 @@ def offer_poses(msg: BehaviorMessage, ctx: Ctx, hand: str, baseline: bool = Fals
 def offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, also: Sequence[Sequence[float]] = (), waist: bool = False,
                    thorough: int = 2) -> bool:
     """Some of the first offer poses of a handover (at the person's held-out hand, either hand) has an IK
-    solution for the hand holding the object as it holds it now (no path, no collision check); with
-    ``waist``, the waist may help (the handover's second try: a carried load may have left it bent); the
-    first ``thorough`` offer poses at each point are searched harder (more IK seeds)."""
+    solution for the hand holding the object as it holds it now, with what it carries clear of everything
+    (no path); with ``waist``, the waist may help (the handover's second try: a carried load may have left
+    it bent); the first ``thorough`` offer poses at each point are searched harder (more IK seeds)."""
+    on = riders(nxt, nxt.held_object)
+    with ctx.assume((), (), {o: hand for o in on}):
+        return _offer_in_reach(ctx, nxt, hand, on, also, waist, thorough)
+
+
+def _offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, on: Sequence[str], also: Sequence[Sequence[float]], waist: bool,
+                    thorough: int) -> bool:
     held = held_as_now(ctx, nxt, hand)
+    level = LEVEL_TILT if on else None  # a loaded tray: offered as level as it is carried
+    # the goal free: a tray held by one handle offered too near (its other handle at the person's hand) meets the
+    # robot; an object not held yet (a grasp looking ahead at its handover) is left out, only the arm is checked
+    carried = [nxt.held_object, *on] if nxt.held_object and ctx.held_by(hand) == nxt.held_object else []
+    left = [] if carried or not nxt.held_object else [nxt.held_object, *on]
+    valid = ctx.validity(arm_joints(hand, waist), held=carried, ignore=left, max_tilt=level if carried else None)
     variants = [nxt]
     if nxt.goal_name == "person_reach":  # which of the person's hands takes it is chosen once the robot stands there
         variants += [replace(nxt, goal_position=Pose6D(tuple(float(v) for v in arc[0])), person_reach=arc)
@@ -153,14 +166,35 @@ def offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, also: Sequence[Seq
                 buckets.setdefault(tuple(np.round(np.asarray(p) / 0.1)), []).append((m, p))
         picks = [b[i] for i in range(max((len(b) for b in buckets.values()), default=0)) for b in buckets.values() if i < len(b)]
         for k, (m, p) in enumerate(picks[:LOOK_OFFERS]):
-            if ctx.ik(hand, p, quat_from_matrix(m), quick=k >= thorough, use_waist=waist) is not None:
-                return True
+            q = ctx.ik(hand, p, quat_from_matrix(m), quick=k >= thorough, use_waist=waist, turn_tol=level)
+            if q is None:
+                continue
+            with valid.preserved():
+                if valid(q):
+                    return True
     return False
 
 
 def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
     """Carry the held object to the person's hand (extended, or where it reaches when held out), turned as the
-    affordance asks; a final ``handover`` step has the person take it and the hand(s) open."""
+    affordance asks; a final ``handover`` step has the person take it and the hand(s) open. A person who
+    has not held a hand out may take it with either: the hand nearer the object first, then the other
+    (the base move's look-ahead accepted a stance that serves either)."""
+    first = _transfer_to(msg, ctx, opts, baseline)
+    if first.ok or msg.goal_name != "person_reach" or baseline:
+        return first
+    spent = first.planning_time
+    for arc in msg.person_arcs:
+        if not arc or msg.goal_position is None or np.allclose(arc[0], msg.goal_position.xyz):
+            continue
+        other = _transfer_to(replace(msg, goal_position=Pose6D(tuple(float(v) for v in arc[0])), person_reach=arc), ctx, opts)
+        spent += other.planning_time
+        if other.ok:
+            return replace(other, planning_time=spent)
+    return replace(first, planning_time=spent)
+
+
+def _transfer_to(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
     rec = Recorder("TransferObject", opts)
     hand, held = msg.hand or "left_hand", msg.held_object
     if not held or msg.target_object is None:
@@ -228,7 +262,7 @@ def _transfer_level(msg: BehaviorMessage, ctx: Ctx, rec: Recorder, hand: str, he
         valid = rec.watch(ctx.validity(jn, held=carried, max_tilt=LEVEL_TILT))
         for m, p in cands:
             rec.candidates += 1
-            q = ctx.ik(hand, p, quat_from_matrix(m), seeds=[q_up], use_waist=waist, quick=True)
+            q = ctx.ik(hand, p, quat_from_matrix(m), seeds=[q_up], use_waist=waist, quick=True, turn_tol=LEVEL_TILT)
             if q is None:
                 continue
             with valid.preserved():
@@ -236,7 +270,8 @@ def _transfer_level(msg: BehaviorMessage, ctx: Ctx, rec: Recorder, hand: str, he
                     reason = GOAL_COLLISION
                     continue
             n = max(4, int(math.ceil(math.dist(pose_up[0], p) / 0.03)))
-            path = cartesian_path(ctx, hand, jn, q_up, pose_up, (tuple(p), quat_from_matrix(m)), n=n, use_waist=waist)
+            path = cartesian_path(ctx, hand, jn, q_up, pose_up, (tuple(p), quat_from_matrix(m)), n=n, use_waist=waist,
+                                  turn_tol=LEVEL_TILT)
             if path is None or not check_segments(valid, path):
                 res = plan_path(ctx, rec, jn, valid, q_up, [q])
                 if not res.ok:
