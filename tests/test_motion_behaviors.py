@@ -151,3 +151,26 @@ def test_open_the_fridge_door_past_80_degrees():
         assert math.degrees(w.door_angle("obj_fridge")) > 80.0
     finally:
         w.close()
+
+
+def test_ik_keeps_the_turn_within_a_bound_when_asked(cup_world):
+    # a level carry asks IK for the tool's turn within a few degrees, not the default 10: across a sweep of
+    # tool poses, every answer under the bound is within it, and the bound never adds answers
+    ctx = BehaviorManager(cup_world).ctx
+    sh = np.asarray(ctx.shoulder("right_hand"))
+    level = (0.0, 0.7071068, 0.0, 0.7071068)  # pointing along +x
+    bound = math.radians(3.0)
+    loose = tight = 0
+    for dx in (0.3, 0.4, 0.5):
+        for dy in (-0.2, 0.0, 0.2):
+            for dz in (-0.3, -0.1, 0.1):
+                p = (sh[0] + dx, sh[1] + dy, sh[2] + dz)
+                a, b = ctx.ik("right_hand", p, level, quick=True), ctx.ik("right_hand", p, level, quick=True, turn_tol=bound)
+                loose += a is not None
+                if b is None:
+                    continue
+                tight += 1
+                q = ctx.tool_pose_at("right_hand", ("right_j1", "right_j2", "right_j3", "right_j4", "right_j5", "right_j6"), b)[1]
+                dot = abs(sum(x * y for x, y in zip(q, level)))
+                assert 2.0 * math.acos(min(1.0, dot)) <= bound + 1e-6
+    assert 0 < tight <= loose

@@ -11,6 +11,8 @@ from stamp.planner.app.bench_motion import scene_spec
 from stamp.planner.motion.manager import BehaviorManager
 from stamp.planner.motion.floor import split_door
 from stamp.planner.motion.message import build_message
+from stamp.planner.motion.transfer import offer_in_reach
+from stamp.sim.types import BASE_JOINTS
 from stamp.sim.perception import world_view
 from stamp.sim.world import World
 
@@ -104,6 +106,16 @@ def test_milk_on_the_tray_then_the_tray_by_its_handle_to_the_person(fridge):
     assert w.held_by("right_hand") == "obj_tray"
     _step(w, bm, "approach_base", ["obj_human"])
     assert "belowOf(obj_tray,obj_milk)" in _states(w), "the milk fell off the carried tray"
+    # the stance was judged by a free offer: standing nearer the person, the tray's free handle at their
+    # hand would bring the held one (and the milk) into the robot -- an IK solution, but no free goal
+    offer = build_message("transfer_object", ["right_hand", "obj_tray", "obj_human"], [("target_object", "obj_tray")],
+                          world_view(w))
+    assert offer_in_reach(bm.ctx, offer, "right_hand")
+    here, goal = w.robot.base_pose(), offer.goal_position.xyz
+    for f in (0.6, 0.5):  # the base 40 and 50% nearer the person's held-out hand
+        near = (goal[0] + (here[0] - goal[0]) * f, goal[1] + (here[1] - goal[1]) * f, here[2])
+        with bm.ctx.assume(BASE_JOINTS, near, {}):
+            assert not offer_in_reach(bm.ctx, offer, "right_hand"), f"the offer at {f} meets the robot"
     res = _step(w, bm, "transfer_object", ["right_hand", "obj_tray", "obj_human"], [("target_object", "obj_tray")])
     assert res.details["riders"] == ("obj_milk",)
     w.step_seconds(0.5)

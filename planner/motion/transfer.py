@@ -151,7 +151,8 @@ def _offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, on: Sequence[str]
     variants = [nxt]
     if nxt.goal_name == "person_reach":  # which of the person's hands takes it is chosen once the robot stands there
         variants += [replace(nxt, goal_position=Pose6D(tuple(float(v) for v in arc[0])), person_reach=arc)
-                     for arc in nxt.person_arcs if arc]
+                     for arc in nxt.person_arcs
+                     if arc and not (nxt.goal_position is not None and np.allclose(arc[0], nxt.goal_position.xyz))]
     shoulder = np.asarray(ctx.shoulder(hand))
     variants.sort(key=lambda v: float(np.linalg.norm(np.asarray(v.goal_position.xyz) - shoulder)) if v.goal_position else 0.0)
     for v in variants:
