@@ -174,3 +174,43 @@ def test_ik_keeps_the_turn_within_a_bound_when_asked(cup_world):
                 dot = abs(sum(x * y for x, y in zip(q, level)))
                 assert 2.0 * math.acos(min(1.0, dot)) <= bound + 1e-6
     assert 0 < tight <= loose
+
+
+def test_a_load_carried_in_the_air_is_drawn_in_where_the_lift_has_no_room(cup_world):
+    # the stow before a drive lifts what the hand holds off its support; an object already in the air
+    # (carried there by the drive before) stands on nothing, so a lift with no room above it (something
+    # just over the cup: here the person's body, moved there) is no reason to refuse the drive -- but
+    # the same thing over a cup still on the table is: it cannot be lifted off
+    from stamp.planner.motion.base import _carry_in
+    from stamp.planner.motion.results import Recorder
+
+    w = cup_world
+    bm = BehaviorManager(w)
+    ctx = bm.ctx
+    _grasp_mug(w, bm)
+    person = w.body_pose("obj_human")
+
+    def board_over_cup(msg):  # the person's body lifted over the cup, its bottom 2 cm above the cup's top
+        cup = next(o for o in msg.dynamic_objects if o.name == "obj_cup")
+        body = msg.target_object  # the person the drive is for
+        c = [(a + b) / 2 for a, b in zip(cup.box[0], cup.box[1])]
+        mid = [(a + b) / 2 for a, b in zip(body.box[0], body.box[1])]
+        return {"obj_human": ((person[0][0] + c[0] - mid[0], person[0][1] + c[1] - mid[1],
+                               person[0][2] + cup.box[1][2] + 0.02 - body.box[0][2]), person[1])}
+
+    msg = build_message("approach_base", ["obj_human"], [], world_view(w))
+    with ctx.moved(board_over_cup(msg)):
+        assert _carry_in(ctx, Recorder("MoveBase", bm.options), msg, "right_hand", "obj_cup") is None
+    # lifted well clear of the table, in the air: the message sees it on nothing
+    names = ("right_j1", "right_j2", "right_j3", "right_j4", "right_j5", "right_j6")
+    p, q = ctx.tool_pose("right_hand")
+    up = ctx.ik("right_hand", (p[0], p[1], p[2] + 0.12), q, seeds=[ctx.joint_positions(names)])
+    assert up is not None
+    w.set_joint_positions(names, up)
+    msg = build_message("approach_base", ["obj_human"], [], world_view(w))
+    with ctx.moved(board_over_cup(msg)):
+        steps = _carry_in(ctx, Recorder("MoveBase", bm.options), msg, "right_hand", "obj_cup")
+        assert steps is not None, "a load in the air was refused for want of room to lift it"
+        for st in steps:  # nothing raises it into the board
+            z = [ctx.tool_pose_at("right_hand", st.trajectory.joint_names, qq)[0][2] for qq in st.trajectory.positions]
+            assert max(z) <= p[2] + 0.12 + 0.01
