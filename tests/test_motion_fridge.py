@@ -129,7 +129,7 @@ def test_milk_on_the_tray_then_the_tray_by_its_handle_to_the_person(fridge):
     assert not any(a.startswith("graspedBy(right_hand") for a in states), "the robot still holds it"
 
 
-@pytest.mark.parametrize("degrees", [30, 60, 90])
+@pytest.mark.parametrize("degrees", [30, 60, 90, 100, 120])
 def test_the_floor_map_covers_the_open_door_leaf_to_its_free_edge(degrees):
     # the leaf runs from the hinge along the door, not towards the handle that stands off its face: the
     # far edge was left out once, and the arms swept it shut while the base drove round the open door

@@ -70,14 +70,16 @@ def split_door(o: ObjectMsg) -> list[tuple[float, float, float, float]]:
         cut[k] = max(cut[k], h[k] - 0.03)
     out = [tuple(cut)]
     hp = np.asarray(handle.pose.xyz[:2])
-    across = np.array([-front[1], front[0]])  # the closed leaf's direction, towards the handle's side
-    if float(np.dot(hp - h, across)) < 0:
+    # the closed leaf's direction: from the hinge across the front, towards the cabinet's middle (not
+    # towards the handle: a door opened past 90 degrees has brought the handle round behind the hinge)
+    across = np.array([-front[1], front[0]])
+    if float(np.dot(np.array([(x0 + x1) / 2, (y0 + y1) / 2]) - h, across)) < 0:
         across = -across
     a = float(o.door_angle)
     u = max((math.cos(a) * across + s * math.sin(a) * front for s in (1.0, -1.0)),
             key=lambda d: float(np.dot(d, front)))  # turned out in front of the cabinet
-    length = float(np.dot(hp - h, u)) + LEAF_PAST_HANDLE
-    n = int(math.ceil(length / 0.05))
+    length = max(float(np.dot(hp - h, u)), 0.0) + LEAF_PAST_HANDLE
+    n = max(1, int(math.ceil(length / 0.05)))
     for p in [h + u * (length * i / n) for i in range(n + 1)] + [hp]:
         out.append((p[0] - 0.03, p[1] - 0.03, p[0] + 0.03, p[1] + 0.03))
     return out  # type: ignore[return-value]
