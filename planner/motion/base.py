@@ -17,7 +17,7 @@ from stamp.planner.motion.lookahead import (FEASIBLE, MOVABLE_IN_WAY, WAIST_BLIN
 from stamp.planner.motion.stand import AVOID_M, MAX_LOOK, stance_pool, stand_validity
 from stamp.planner.motion.floor import BASE_CLEARANCE, base_validity, footprints, in_base_frame, rect_hits_box
 from stamp.planner.motion.results import GOAL_COLLISION, NO_PATH, NO_STANCE, NO_WAY, MotionResult, Recorder, Step
-from stamp.planner.motion.skills import arm_joints, cartesian_path, check_segments, plan_path, riders, supports_of, timed
+from stamp.planner.motion.skills import arm_joints, cartesian_path, check_segments, lift_path, plan_path, riders, supports_of, timed
 from stamp.sim.types import ARM_JOINTS, BASE_JOINTS, TOOL_LINKS, WAIST_JOINTS
 
 CARRY_LIFT = 0.05  # a held object leaves its support by this much before the base drives
@@ -74,16 +74,31 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
     level = RIDER_TILT if len(carried) > 1 else None  # what rides on a tray stays on while the tray stays level
     # the lift: what rides on the held object lifts with it; only the held one is checked (its support may touch it)
     valid = ctx.validity(names, held=[held], ignore=supports_of(msg, obj) + carried[1:])
+    w0 = ctx.joint_positions(WAIST_JOINTS)
+    both = tuple(WAIST_JOINTS) + names
     lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3)
+    steps: list[Step] = []
     if lifted is not None and check_segments(valid, lifted):
         steps = [timed(ctx, names, lifted, slow=0.25)]
-    elif supports_of(msg, obj):
-        return None
-    else:  # carried in the air already (the drive before lifted it): the lift only adds clearance
-        lifted, up, steps = [tuple(q0)], p0, []
+    else:
+        # an arm stretched deep into a cabinet: the waist helps it up (not under a loaded tray, kept level
+        # by the arm alone)
+        waisted = None if level is not None else cartesian_path(ctx, hand, both, w0 + q0, (p0, orn), (up, orn), n=3,
+                                                                use_waist=True)
+        if waisted is not None and check_segments(ctx.validity(both, held=[held], ignore=supports_of(msg, obj)), waisted):
+            steps = [timed(ctx, both, waisted, slow=0.25)]
+            w0, lifted = tuple(waisted[-1][:len(WAIST_JOINTS)]), [tuple(q[len(WAIST_JOINTS):]) for q in waisted]
+        else:
+            # the grasp's own lift: off the support first, then clear of everything; up and away from a
+            # neighbour it stands against (the juice set down beside the milk); an object carried in the
+            # air already (the drive before lifted it) stands on nothing, and the lift only adds clearance
+            lifted = lift_path(ctx, rec, msg, hand, names, held, height=CARRY_LIFT, riding=carried[1:])
+            if lifted is None:
+                return None
+            up = tuple(float(v) for v in ctx.tool_pose_at(hand, names, lifted[-1])[0])
+            steps = [timed(ctx, names, lifted, slow=0.25)] if len(lifted) > 1 else []
     # then the waist upright and the object drawn in, held in front of the shoulder
-    both = tuple(WAIST_JOINTS) + names
-    start = ctx.joint_positions(WAIST_JOINTS) + tuple(lifted[-1])
+    start = tuple(w0) + tuple(lifted[-1])
     w_home = ctx.home(WAIST_JOINTS)
     yaw = ctx.joint_positions(BASE_JOINTS)[2]
     fwd = np.array([math.cos(yaw), math.sin(yaw)])
