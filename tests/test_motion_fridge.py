@@ -150,3 +150,17 @@ def test_the_floor_map_covers_the_open_door_leaf_to_its_free_edge(degrees):
             assert any(b[0] <= p[0] <= b[2] and b[1] <= p[1] <= b[3] for b in leaf), (degrees, f, p)
     finally:
         w.close()
+
+
+def test_the_milk_reached_deep_in_the_fridge_is_lifted_before_the_drive():
+    # case 7 as the bench runs it at seed 9 (randomized poses, the default spread): the base reaches the
+    # milk from a stance where the arm alone cannot lift it straight up off the shelf before the drive (no
+    # IK beyond 1 cm); the waist helps, and the run needs no retry -- it used to end "cannot lift the held
+    # object or bring the free arm home before driving"
+    from pathlib import Path
+
+    from stamp.planner.app.bench_cases import _trial
+
+    out = _trial(7, 9, str(Path(__file__).parent / "scenarios" / "case7_milk_fridge.toml"), 1.0, None, None)
+    assert out["success"], out["failure"]
+    assert out["retries"] == 0
