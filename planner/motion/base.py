@@ -65,38 +65,14 @@ def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: st
 
 def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, carried: list[str]) -> list[Step] | None:
 
-    held = carried[0]
-    obj = next(o for o in msg.dynamic_objects if o.name == held)
     names = arm_joints(hand)
-    q0 = ctx.joint_positions(names)
-    p0, orn = ctx.tool_pose(hand)
-    up = (p0[0], p0[1], p0[2] + CARRY_LIFT)
+    orn = ctx.tool_pose(hand)[1]
     level = RIDER_TILT if len(carried) > 1 else None  # what rides on a tray stays on while the tray stays level
-    # the lift: what rides on the held object lifts with it; only the held one is checked (its support may touch it)
-    valid = ctx.validity(names, held=[held], ignore=supports_of(msg, obj) + carried[1:])
-    w0 = ctx.joint_positions(WAIST_JOINTS)
+    got = _carry_lift(ctx, rec, msg, hand, carried, level)
+    if got is None:
+        return None
+    steps, w0, lifted, up = got
     both = tuple(WAIST_JOINTS) + names
-    lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3)
-    steps: list[Step] = []
-    if lifted is not None and check_segments(valid, lifted):
-        steps = [timed(ctx, names, lifted, slow=0.25)]
-    else:
-        # an arm stretched deep into a cabinet: the waist helps it up (not under a loaded tray, kept level
-        # by the arm alone)
-        waisted = None if level is not None else cartesian_path(ctx, hand, both, w0 + q0, (p0, orn), (up, orn), n=3,
-                                                                use_waist=True)
-        if waisted is not None and check_segments(ctx.validity(both, held=[held], ignore=supports_of(msg, obj)), waisted):
-            steps = [timed(ctx, both, waisted, slow=0.25)]
-            w0, lifted = tuple(waisted[-1][:len(WAIST_JOINTS)]), [tuple(q[len(WAIST_JOINTS):]) for q in waisted]
-        else:
-            # the grasp's own lift: off the support first, then clear of everything; up and away from a
-            # neighbour it stands against (the juice set down beside the milk); an object carried in the
-            # air already (the drive before lifted it) stands on nothing, and the lift only adds clearance
-            lifted = lift_path(ctx, rec, msg, hand, names, held, height=CARRY_LIFT, riding=carried[1:])
-            if lifted is None:
-                return None
-            up = tuple(float(v) for v in ctx.tool_pose_at(hand, names, lifted[-1])[0])
-            steps = [timed(ctx, names, lifted, slow=0.25)] if len(lifted) > 1 else []
     # then the waist upright and the object drawn in, held in front of the shoulder
     start = tuple(w0) + tuple(lifted[-1])
     w_home = ctx.home(WAIST_JOINTS)
@@ -123,6 +99,39 @@ def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, car
     if res.ok:
         steps.append(timed(ctx, both, res.path, slow=0.4))
     return steps
+
+
+def _carry_lift(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, carried: list[str],
+                level: float | None) -> tuple[list[Step], tuple[float, ...], list[tuple[float, ...]], tuple[float, ...]] | None:
+    """The lift before a drive: its steps, the waist and the arm's waypoints after it, and where the tool
+    ends; None if the load cannot be lifted. What rides on the held object lifts with it; only the held
+    one is checked, and its support may touch it. Straight up by the arm alone; an arm
+    stretched deep into a cabinet with the waist's help (not under a loaded tray, kept level by the arm
+    alone); else the grasp's own lift: off the support first, then clear of everything, up and away from
+    a neighbour it stands against (the juice set down beside the milk) -- an object carried in the air
+    already (the drive before lifted it) stands on nothing, and that lift only adds clearance."""
+    held = carried[0]
+    obj = next(o for o in msg.dynamic_objects if o.name == held)
+    names = arm_joints(hand)
+    q0 = ctx.joint_positions(names)
+    w0 = ctx.joint_positions(WAIST_JOINTS)
+    p0, orn = ctx.tool_pose(hand)
+    up = (p0[0], p0[1], p0[2] + CARRY_LIFT)
+    valid = ctx.validity(names, held=[held], ignore=supports_of(msg, obj) + carried[1:])
+    lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3)
+    if lifted is not None and check_segments(valid, lifted):
+        return [timed(ctx, names, lifted, slow=0.25)], w0, lifted, up
+    if level is None:
+        both = tuple(WAIST_JOINTS) + names
+        waisted = cartesian_path(ctx, hand, both, w0 + q0, (p0, orn), (up, orn), n=3, use_waist=True)
+        if waisted is not None and check_segments(ctx.validity(both, held=[held], ignore=supports_of(msg, obj)), waisted):
+            return ([timed(ctx, both, waisted, slow=0.25)], tuple(waisted[-1][:len(WAIST_JOINTS)]),
+                    [tuple(q[len(WAIST_JOINTS):]) for q in waisted], up)
+    lifted = lift_path(ctx, rec, msg, hand, names, held, height=CARRY_LIFT, riding=carried[1:])
+    if lifted is None:
+        return None
+    end = tuple(float(v) for v in ctx.tool_pose_at(hand, names, lifted[-1])[0])
+    return ([timed(ctx, names, lifted, slow=0.25)] if len(lifted) > 1 else []), w0, lifted, end
 
 
 def _carry_pose(ctx: Ctx, hand: str, names: tuple[str, ...], w_home: Sequence[float], seed: Sequence[float], up: Sequence[float],

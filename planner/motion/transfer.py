@@ -128,6 +128,16 @@ def offer_poses(msg: BehaviorMessage, ctx: Ctx, hand: str, baseline: bool = Fals
     return [(m, p) for _, m, p in cands]
 
 
+def other_sweeps(msg: BehaviorMessage) -> list[BehaviorMessage]:
+    """A handover to a person who holds no hand out, offered along the sweep of each of their other arms
+    (the message's own goal is the nearer arm's)."""
+    if msg.goal_name != "person_reach":
+        return []
+    return [replace(msg, goal_position=Pose6D(tuple(float(v) for v in arc[0])), person_reach=arc)
+            for arc in msg.person_arcs
+            if arc and not (msg.goal_position is not None and np.allclose(arc[0], msg.goal_position.xyz))]
+
+
 def offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, also: Sequence[Sequence[float]] = (), waist: bool = False,
                    thorough: int = 2) -> bool:
     """Some of the first offer poses of a handover (at the person's held-out hand, either hand) has an IK
@@ -148,11 +158,7 @@ def _offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, on: Sequence[str]
     carried = [nxt.held_object, *on] if nxt.held_object and ctx.held_by(hand) == nxt.held_object else []
     left = [] if carried or not nxt.held_object else [nxt.held_object, *on]
     valid = ctx.validity(arm_joints(hand, waist), held=carried, ignore=left, max_tilt=level if carried else None)
-    variants = [nxt]
-    if nxt.goal_name == "person_reach":  # which of the person's hands takes it is chosen once the robot stands there
-        variants += [replace(nxt, goal_position=Pose6D(tuple(float(v) for v in arc[0])), person_reach=arc)
-                     for arc in nxt.person_arcs
-                     if arc and not (nxt.goal_position is not None and np.allclose(arc[0], nxt.goal_position.xyz))]
+    variants = [nxt, *other_sweeps(nxt)]  # which of the person's hands takes it is chosen once the robot stands there
     shoulder = np.asarray(ctx.shoulder(hand))
     variants.sort(key=lambda v: float(np.linalg.norm(np.asarray(v.goal_position.xyz) - shoulder)) if v.goal_position else 0.0)
     for v in variants:
@@ -182,13 +188,11 @@ def transfer_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline:
     has not held a hand out may take it with either: the hand nearer the object first, then the other
     (the base move's look-ahead accepted a stance that serves either)."""
     first = _transfer_to(msg, ctx, opts, baseline)
-    if first.ok or msg.goal_name != "person_reach" or baseline:
+    if first.ok or baseline:
         return first
     spent = first.planning_time
-    for arc in msg.person_arcs:
-        if not arc or msg.goal_position is None or np.allclose(arc[0], msg.goal_position.xyz):
-            continue
-        other = _transfer_to(replace(msg, goal_position=Pose6D(tuple(float(v) for v in arc[0])), person_reach=arc), ctx, opts)
+    for variant in other_sweeps(msg):
+        other = _transfer_to(variant, ctx, opts)
         spent += other.planning_time
         if other.ok:
             return replace(other, planning_time=spent)
