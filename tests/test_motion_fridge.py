@@ -56,6 +56,40 @@ def test_the_right_hand_opens_the_door_and_the_base_faces_the_opening(fridge):
     assert 0.95 < y < 1.45
 
 
+def _move(w: World, name: str, dx: float = 0.0, dy: float = 0.0, dz: float = 0.0) -> None:
+    bid = w.body_id(name)
+    p, q = w.client.getBasePositionAndOrientation(bid)
+    w.client.resetBasePositionAndOrientation(bid, (p[0] + dx, p[1] + dy, p[2] + dz), q)
+
+
+def _door_gap(w: World, name: str) -> float:
+    """How far ``name`` stands from the fridge's door leaf (its box, along x, the door's normal)."""
+    b = w.built("obj_fridge")
+    leaf = w.client.getAABB(b.id, w.door_joint("obj_fridge"))
+    return w.client.getAABB(w.body_id(name))[0][0] - leaf[1][0]
+
+
+def test_a_bottle_leaning_on_the_closed_door_from_inside_does_not_block_its_opening(fridge):
+    w, bm = fridge
+    _move(w, "obj_juice", dx=-_door_gap(w, "obj_juice") - 0.0002)  # touching the leaf's inner face
+    _open_fridge(w, bm, "right_hand")
+    assert math.degrees(w.door_angle("obj_fridge")) > 80.0
+
+
+def test_the_door_does_not_swing_into_what_stands_in_its_sweep(fridge):
+    w, bm = fridge
+    _step(w, bm, "approach_base", ["obj_fridge"])
+    _step(w, bm, "approach_arm", ["right_hand", "obj_fridge", "obj_fridge"])
+    _step(w, bm, "close_hand", ["right_hand"])
+    (hx, hy, _), _ = w.client.getLinkState(w.built("obj_fridge").id, w.door_joint("obj_fridge"))[:2]
+    (x, y, _), _ = w.body_pose("obj_milk")
+    # the milk held up where the leaf passes at 45 degrees, 0.3 m from the hinge (planned, not run)
+    _move(w, "obj_milk", dx=hx - 0.3 * math.sin(math.pi / 4) - x, dy=hy + 0.3 * math.cos(math.pi / 4) - y)
+    res = bm.plan(build_message("open_door", ["right_hand", "obj_fridge"], [], world_view(w)))
+    assert not res.ok and res.failure is not None
+    assert res.failure.blockers == ("obj_milk",)
+
+
 def test_relocate_the_juice_then_take_the_milk_out(fridge):
     w, bm = fridge
     _open_fridge(w, bm, "right_hand")

@@ -36,8 +36,10 @@ def _door_arc(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, target: float, 
     delta = target - obj.door_angle
     n = max(2, int(math.ceil(abs(delta) / ARC_STEP_RAD)))
     angles = [obj.door_angle + delta * k / n for k in range(n + 1)]
-    blocker = ctx.door_sweep(obj.name, angles, hand)
-    if blocker:  # the leaf would meet something on its way (what stands too near the door, the base)
+    # the leaf would meet something on its way (what stands too near the door, the base); what it
+    # touches where it stands now (a bottle leaning on the closed door from inside) is not in its way
+    blocker = ctx.door_sweep(obj.name, angles[1:], hand)
+    if blocker:
         return rec.fail(GOAL_COLLISION, BLOCKED, obj.name, hand, blockers=(blocker,))
     reason = NO_IK
     for waist in (False, True):
