@@ -95,9 +95,9 @@ class PlanningScene:
 
     def ik(self, hand: str, pos: Sequence[float], orn: Sequence[float] | None, seeds: Sequence[Sequence[float]] = (),
            use_waist: bool = False, quick: bool = False, avoid: Sequence[Sequence[float]] = (),
-           turn_tol: float | None = None) -> Config | None:
-        """Arm (and waist) values reaching a tool pose within 1 cm and 10 degrees (``turn_tol``, rad:
-        another bound on the turn; a seed that ends outside it gives way to the next), or None.
+           turn_tol: float | None = None, pos_tol: float | None = None) -> Config | None:
+        """Arm (and waist) values reaching a tool pose within 1 cm and 10 degrees (``pos_tol``, m, and
+        ``turn_tol``, rad: other bounds; a seed that ends outside them gives way to the next), or None.
 
         Damped least squares (other joints frozen, answers verified by forward kinematics), cheap on
         failure: a target beyond the arm's reach is refused at once, and only the given seeds, the
@@ -135,7 +135,7 @@ class PlanningScene:
                     if it >= 2 and err > IK_STALLED_M and err > 0.8 * prev:
                         break  # stuck well short of the target (a joint at its limit): this seed will not get there
                     prev = err
-                if r.reached(link, pos, orn, 0.01, math.radians(10.0) if turn_tol is None else turn_tol):
+                if r.reached(link, pos, orn, 0.01 if pos_tol is None else pos_tol, math.radians(10.0) if turn_tol is None else turn_tol):
                     q = r.joint_positions(chain)
                     if any(max(abs(a - b) for a, b in zip(q, f)) <= 0.35 for f in avoid):
                         continue

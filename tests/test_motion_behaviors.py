@@ -176,6 +176,28 @@ def test_ik_keeps_the_turn_within_a_bound_when_asked(cup_world):
     assert 0 < tight <= loose
 
 
+def test_ik_keeps_the_position_within_a_bound_when_asked(cup_world):
+    # a handover asks IK for the tool within a few mm of the offer, not the default 1 cm (the person's palm
+    # takes what comes within a few cm of it): every answer under the bound is within it, and the bound
+    # never adds answers
+    ctx = BehaviorManager(cup_world).ctx
+    sh = np.asarray(ctx.shoulder("right_hand"))
+    level = (0.0, 0.7071068, 0.0, 0.7071068)
+    names = ("right_j1", "right_j2", "right_j3", "right_j4", "right_j5", "right_j6")
+    loose = tight = 0
+    for dx in (0.3, 0.4, 0.5, 0.6):
+        for dy in (-0.2, 0.0, 0.2):
+            for dz in (-0.3, -0.1, 0.1):
+                p = (sh[0] + dx, sh[1] + dy, sh[2] + dz)
+                a, b = ctx.ik("right_hand", p, level, quick=True), ctx.ik("right_hand", p, level, quick=True, pos_tol=0.002)
+                loose += a is not None
+                if b is None:
+                    continue
+                tight += 1
+                assert math.dist(ctx.tool_pose_at("right_hand", names, b)[0], p) <= 0.002 + 1e-6
+    assert 0 < tight <= loose
+
+
 def test_a_load_carried_in_the_air_is_drawn_in_where_the_lift_has_no_room(cup_world):
     # the stow before a drive lifts what the hand holds off its support; an object already in the air
     # (carried there by the drive before) stands on nothing, so a lift with no room above it (something

@@ -198,3 +198,21 @@ def test_the_milk_reached_deep_in_the_fridge_is_lifted_before_the_drive():
     out = _trial(7, 9, str(Path(__file__).parent / "scenarios" / "case7_milk_fridge.toml"), 1.0, None, None)
     assert out["success"], out["failure"]
     assert out["retries"] == 0
+
+
+@pytest.mark.parametrize("case,seed", [(7, 19), (8, 35)])
+def test_handovers_the_bench_found_failing(case, seed):
+    # the cases as the bench runs them (randomized poses, the default spread):
+    # - case 7 seed 19: the carton was offered with its bottom 7.4 cm over the person's palm, which the
+    #   person's raised arm cannot come nearer; IK had put the tool 1-2 cm off the offer (it took answers
+    #   within 1 cm and 10 degrees), and the person could not take it, twice;
+    # - case 8 seed 35: the loaded tray's goal was free and level from the stance the look-ahead accepted,
+    #   but no level way led there ("no path within the time limit"); the look-ahead now asks for one
+    from pathlib import Path
+
+    from stamp.planner.app.bench_cases import _trial
+
+    name = {7: "case7_milk_fridge.toml", 8: "case8_milk_tray.toml"}[case]
+    out = _trial(case, seed, str(Path(__file__).parent / "scenarios" / name), 1.0, None, None)
+    assert out["success"], out["failure"]
+    assert out["retries"] == 0

@@ -102,12 +102,13 @@ def pose_chain(ctx: Ctx, hand: str, q0: Config, tool_poses: Sequence[tuple[Seque
 
 
 def ik_solutions(ctx: Ctx, hand: str, pose: tuple[Sequence[float], Sequence[float]], seeds: Sequence[Sequence[float]] = (),
-                 use_waist: bool = False, n: int = 2) -> Iterator[Config]:
+                 use_waist: bool = False, n: int = 2, pos_tol: float | None = None) -> Iterator[Config]:
     """Up to ``n`` distinct IK solutions of a tool pose: from the seeds and the current posture first
-    (quick), then from spread postures; each differs from the ones before in some joint."""
+    (quick), then from spread postures; each differs from the ones before in some joint (``pos_tol``:
+    how near the position, as :meth:`Ctx.ik` takes it)."""
     found: list[Config] = []
     for quick in (True, False):
-        q = ctx.ik(hand, pose[0], pose[1], seeds=seeds, use_waist=use_waist, quick=quick, avoid=found)
+        q = ctx.ik(hand, pose[0], pose[1], seeds=seeds, use_waist=use_waist, quick=quick, avoid=found, pos_tol=pos_tol)
         if q is None:
             if quick:
                 continue
@@ -293,12 +294,14 @@ def open_close_hand_step(action: str, hand: str) -> Step:
 
 
 def reach_goal(ctx: Ctx, rec: Recorder, hand: str, cands: Sequence[tuple[np.ndarray, np.ndarray]], valid: Any,
-               names: tuple[str, ...], start: Config, accept: Callable[[Config], Any] | None = None) -> tuple[Any, ...] | str:
+               names: tuple[str, ...], start: Config, accept: Callable[[Config], Any] | None = None,
+               pos_tol: float | None = None) -> tuple[Any, ...] | str:
     """The first candidate tool pose (rotation matrix, position) with an IK solution that is free, passes
     ``accept`` and is reached by a planned path: (goal q, path, what accept returned), or a failure reason.
 
     Several distinct IK solutions of a candidate are tried. ``accept(q)`` (the final straight stretch
-    from a pre-grasp, say) returns what the caller needs next, or a reason (a str) to go on.
+    from a pre-grasp, say) returns what the caller needs next, or a reason (a str) to go on. ``pos_tol``:
+    how near each candidate's position the tool must come (default :meth:`Ctx.ik`'s).
     """
     from stamp.planner.motion.geometry import quat_from_matrix
     from stamp.planner.motion.results import GOAL_COLLISION, NO_IK, NO_PATH
@@ -309,7 +312,8 @@ def reach_goal(ctx: Ctx, rec: Recorder, hand: str, cands: Sequence[tuple[np.ndar
         if rec.over_budget():
             break
         rec.candidates += 1
-        for q in ik_solutions(ctx, hand, (tuple(p), quat_from_matrix(m)), seeds=[start[-6:]], use_waist=len(names) > 6):
+        for q in ik_solutions(ctx, hand, (tuple(p), quat_from_matrix(m)), seeds=[start[-6:]], use_waist=len(names) > 6,
+                              pos_tol=pos_tol):
             with valid.preserved():
                 free = valid(q)
             if not free:

@@ -29,6 +29,7 @@ HAND_APPROACH = 0.06  # the last straight stretch down onto the person's palm
 LEVEL_TILT = math.radians(3.0)  # a loaded tray tilts no more than this on its way to the person
 WITHDRAW_M = 0.08  # the open hand backs off the handle it let go this far
 LEVEL_SPEED = 0.3  # ... and moves gently (what stands on it is not held)
+OFFER_TOL = 0.004  # an object offered where the person will reach out to comes this near the offer first
 LOOK_OFFERS = 24  # offer poses of a handover tried by a look-ahead from a candidate stance
 ROLLS = (math.pi / 2, -math.pi / 2, math.pi / 4, -math.pi / 4)  # turns about the offered part's axis (nothing to spill)
 
@@ -177,8 +178,15 @@ def _offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, on: Sequence[str]
             if q is None:
                 continue
             with valid.preserved():
-                if valid(q):
-                    return True
+                if not valid(q):
+                    continue
+            if not (level and carried):
+                return True
+            # a loaded tray also needs a level way there (the joint-space fallback rarely finds one in time)
+            jn = arm_joints(hand, waist)
+            if _level_lines(ctx, hand, jn, ctx.joint_positions(jn), ctx.tool_pose(hand), (tuple(p), quat_from_matrix(m)),
+                            waist, valid) is not None:
+                return True
     return False
 
 
@@ -223,13 +231,20 @@ def _transfer_to(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
     if msg.robot_group.startswith("dual"):
         return _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps)
     got: tuple | str = NO_IK
-    for waist in (False, True):  # the arm alone first; the waist helps when the carried load left it bent
-        if not waist and not baseline and not offer_in_reach(ctx, msg, hand):
-            continue  # no offer pose the arm alone reaches (the look-ahead's quick test): the waist must help
-        names = arm_joints(hand, waist)
-        start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
-        valid = rec.watch(ctx.validity(names, held=[held]))
-        got = reach_goal(ctx, rec, hand, cands, valid, names, start)
+    alone = baseline or offer_in_reach(ctx, msg, hand)
+    # the arm alone first; the waist helps when the carried load left it bent; an offer where the person's
+    # hand will reach out to (their raised arm cannot come nearer) within a few mm first, else within IK's
+    # usual 1 cm (at the edge of the arm's reach); onto an extended hand the object is lowered anyway
+    for tol in ((OFFER_TOL, None) if msg.goal_name == "person_reach" else (None,)):
+        for waist in (False, True):
+            if not waist and not alone:
+                continue  # no offer pose the arm alone reaches (the look-ahead's quick test): the waist must help
+            names = arm_joints(hand, waist)
+            start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
+            valid = rec.watch(ctx.validity(names, held=[held]))
+            got = reach_goal(ctx, rec, hand, cands, valid, names, start, pos_tol=tol)
+            if not isinstance(got, str):
+                break
         if not isinstance(got, str):
             break
     if isinstance(got, str):
@@ -274,10 +289,8 @@ def _transfer_level(msg: BehaviorMessage, ctx: Ctx, rec: Recorder, hand: str, he
                 if not valid(q):
                     reason = GOAL_COLLISION
                     continue
-            n = max(4, int(math.ceil(math.dist(pose_up[0], p) / 0.03)))
-            path = cartesian_path(ctx, hand, jn, q_up, pose_up, (tuple(p), quat_from_matrix(m)), n=n, use_waist=waist,
-                                  turn_tol=LEVEL_TILT)
-            if path is None or not check_segments(valid, path):
+            path = _level_lines(ctx, hand, jn, q_up, pose_up, (tuple(p), quat_from_matrix(m)), waist, valid)
+            if path is None:
                 res = plan_path(ctx, rec, jn, valid, q_up, [q])
                 if not res.ok:
                     reason = res.reason or NO_PATH
@@ -300,6 +313,26 @@ def _transfer_level(msg: BehaviorMessage, ctx: Ctx, rec: Recorder, hand: str, he
             return rec.done(steps, goal=tuple(float(v) for v in ctx.tool_pose_at(hand, jn, path[-1])[0]), joints=jn,
                             person=msg.goal_object, riders=tuple(on))
     return rec.fail(reason, subject=held, hand=hand)
+
+
+def _level_lines(ctx: Ctx, hand: str, jn: tuple[str, ...], q0: tuple[float, ...], pose0: tuple, pose1: tuple, waist: bool,
+                 valid: object) -> list[tuple[float, ...]] | None:
+    """Straight moves of the tool, kept level, from ``pose0`` to ``pose1``: the line between them, else up (or
+    down) first and then across, else across first and then up; joint waypoints checked free, or None."""
+    a, b = np.asarray(pose0[0], float), np.asarray(pose1[0], float)
+    for via in (None, (a[0], a[1], b[2]), (b[0], b[1], a[2])):
+        legs = [(pose0, pose1)] if via is None else [(pose0, (via, pose0[1])), ((via, pose0[1]), pose1)]
+        path: list[tuple[float, ...]] | None = [tuple(q0)]
+        for s, e in legs:
+            n = max(2, int(math.ceil(math.dist(s[0], e[0]) / 0.03)))
+            leg = cartesian_path(ctx, hand, jn, path[-1], s, e, n=n, use_waist=waist, turn_tol=LEVEL_TILT)
+            if leg is None:
+                path = None
+                break
+            path += leg[1:]
+        if path is not None and len(path) > 1 and check_segments(valid, path):
+            return path
+    return None
 
 
 def _facing_point(msg: BehaviorMessage) -> np.ndarray:
