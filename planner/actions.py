@@ -188,9 +188,28 @@ def read_schemas(symbols: Iterable[clingo.Symbol]) -> dict[str, Schema]:
 
 def load_schemas(rules: str | Path | None = None) -> dict[str, Schema]:
     """The declared actions of ``actions.lp`` (no problem needed)."""
-    s = Session([rule_file(ACTIONS_FILE, rules)], args=["--warn=none"])
-    s.ground()
-    return read_schemas(s.solve_or_raise(shown=False).symbols)
+    return dict(declarations(rules)[0])
+
+
+_DECLARED: dict[tuple[str, float], tuple[dict[str, Schema], frozenset[str]]] = {}
+
+
+def declarations(rules: str | Path | None = None) -> tuple[dict[str, Schema], frozenset[str]]:
+    """The library's declarations: its schemas and its ``observable/1`` fluent names.
+
+    They are facts of ``actions.lp`` that no problem changes, so they are read once per version of
+    the file (by path and mtime) instead of from every decomposition's answer (copying them out of
+    each answer through clingo's Python API cost ~3 ms a DecodePlan).  Treat the result as read-only.
+    """
+    path = rule_file(ACTIONS_FILE, rules)
+    key = (str(path), path.stat().st_mtime if path.is_file() else -1.0)
+    if key not in _DECLARED:
+        s = Session([path], args=["--warn=none"])
+        s.ground()
+        syms = s.solve_or_raise(shown=False).symbols
+        observable = frozenset(str(x.arguments[0]) for x in syms if x.match("observable", 1))
+        _DECLARED[key] = (read_schemas(syms), observable)
+    return _DECLARED[key]
 
 
 def ground_library(

@@ -11,22 +11,26 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 import clingo
+from clingo import ast
 
-from stamp.planner.actions import ACTIONS_FILE, DECOMPOSE_FILE, add_problem, read_schemas, rule_file, session, split_atom
+from stamp.planner.actions import ACTIONS_FILE, DECOMPOSE_FILE, add_problem, declarations, rule_file, session, split_atom
+from stamp.reasoner.solver import parse_program
 from stamp.planner.types import PrimitiveStep, TaskPlan
 
 _DEPTH_UNIT = (1000000, 10000, 100, 1)  # the position of a node at depth d is a multiple of unit d
 
 # What this module reads from the answer (the rest of the model -- thousands of library atoms --
-# is not copied out: reading every symbol through clingo's Python API cost ~50 ms a plan).
+# is not copied out: reading every symbol through clingo's Python API cost ~50 ms a plan).  The
+# library's declarations (schemas, observable fluents) are the same in every answer: they are read
+# once per version of actions.lp (actions.declarations), not from here.  Parsed once per process.
 _SHOW = """
 #show prim/4.  #show pcon/4.  #show node/4.
-#show schema/2.  #show param/3.  #show behavior/2.  #show plannable/1.  #show observable/1.
 #show pre(A, F)  : pre(A, F),  prim(_, _, A, _).
 #show npre(A, F) : npre(A, F), prim(_, _, A, _).
 #show add(A, F)  : add(A, F),  prim(_, _, A, _).
 #show del(A, F)  : del(A, F),  prim(_, _, A, _).
 """
+_SHOW_PROGRAM: list[ast.AST] = []
 
 
 def decompose(
@@ -46,14 +50,15 @@ def decompose(
     add_problem(s, files, plan.init, plan.goal, [
         *plan.facts, *(f"step({st.index},{st.action})" for st in plan.steps), *bound_constraints,
     ])
-    s.add(_SHOW)
+    if not _SHOW_PROGRAM:
+        _SHOW_PROGRAM.extend(parse_program(_SHOW))
+    s.add_statements(_SHOW_PROGRAM)
     s.ground()
     syms = s.solve_or_raise(shown=True).symbols
-    schemas = read_schemas(syms)
+    schemas, observable = declarations(rules)
     prims: dict[tuple[int, int], tuple[str, str]] = {}
     cons: dict[tuple[int, int], list[tuple[str, str]]] = {}
     nodes: dict[int, list[tuple[int, int, str]]] = {}
-    observable = {str(x.arguments[0]) for x in syms if x.match("observable", 1)}
     conds: dict[tuple[str, str], list[str]] = {}
     for sym in syms:
         if sym.name in ("pre", "npre", "add", "del") and len(sym.arguments) == 2:

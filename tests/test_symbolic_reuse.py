@@ -1,0 +1,69 @@
+"""What the task planner and DecodePlan read once and reuse: the same answers as a fresh read, and an
+edited rule file is read again (its version is its path and mtime)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+from test_task import problem
+
+from stamp.planner.actions import declarations, read_schemas, rule_file
+from stamp.planner.decompose import decompose
+from stamp.planner.task import plan
+from stamp.reasoner.errors import RuleError
+from stamp.reasoner.paths import rules_dir
+from stamp.reasoner.solver import Session
+
+
+def copy_rules(tmp_path: Path) -> Path:
+    dst = tmp_path / "rules"
+    shutil.copytree(rules_dir(None), dst)
+    return dst
+
+
+def edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text(encoding="utf-8")
+    assert old in text
+    stat = path.stat()
+    path.write_text(text.replace(old, new), encoding="utf-8")
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns + 1_000_000_000))  # a new version even within one tick
+
+
+def test_declarations_are_those_of_a_fresh_grounding() -> None:
+    s = Session([rule_file("actions.lp")], args=["--warn=none"])
+    s.ground()
+    syms = s.solve_or_raise(shown=False).symbols
+    schemas, observable = declarations()
+    assert schemas == read_schemas(syms)
+    assert observable == {str(x.arguments[0]) for x in syms if x.match("observable", 1)}
+    assert "graspedBy" in observable and schemas["close_hand"].behavior == "OpenCloseHand"
+
+
+def test_decompose_reads_an_edited_library_again(tmp_path: Path) -> None:
+    rules = copy_rules(tmp_path)
+    init, goal, facts = problem("cup_table")
+    r = plan(init, goal, facts, rules=rules)
+    assert r.plan is not None
+    before = {p.name: p.behavior for p in decompose(r.plan, rules=rules)}
+    assert before["close_hand"] == "OpenCloseHand"
+    edit(rules / "actions.lp", 'behavior(close_hand, "OpenCloseHand")', 'behavior(close_hand, "Squeeze")')
+    after = {p.name: p.behavior for p in decompose(r.plan, rules=rules)}
+    assert after["close_hand"] == "Squeeze" and after["open_hand"] == "OpenCloseHand"
+    # and an observable fluent no longer declared is no longer a condition the executive checks
+    edit(rules / "actions.lp", "observable(openedHand).", "")
+    steps = decompose(r.plan, rules=rules)
+    assert not any("openedHand" in c for p in steps for c in (*p.pre, *p.add))
+
+
+def test_decompose_reports_a_broken_library_by_file_and_line(tmp_path: Path) -> None:
+    rules = copy_rules(tmp_path)
+    init, goal, facts = problem("cup_table")
+    r = plan(init, goal, facts, rules=rules)
+    assert r.plan is not None
+    decompose(r.plan, rules=rules)  # parsed and declared once
+    edit(rules / "actions.lp", "inherits(affordance, approach_arm).", "inherits(affordance, approach_arm")
+    with pytest.raises(RuleError, match=r"actions\.lp:\d+:\d+"):
+        decompose(r.plan, rules=rules)
