@@ -80,6 +80,9 @@ class TaskPlanner:
         add_problem(session, files, init, goal, facts)
         stats["ground_s"] += session.ground()
         ctl = session.control
+        # planning.lp drops the pruning when the pruned actions cannot reach the goal even relaxed
+        pruned = prune and _fact(ctl, clingo.Function("prune_on"))
+        stats["pruned"] = float(pruned)
         stats["relevant_actions"] = _count(ctl, "use", 1)
         stats["reachable_actions"] = _count(ctl, "reach", 1)
         base = TaskPlan((), tuple(init), tuple(goal), tuple(facts))
@@ -106,7 +109,7 @@ class TaskPlanner:
             if not _fact(ctl, clingo.Function("relaxed_ok", [n])):
                 levels = sum(1 for a in ctl.symbolic_atoms.by_signature("rlev", 2) if a.symbol.arguments[1] == n)
                 if levels == prev_levels:  # relaxed levels reached their fixpoint without the goal
-                    stats["may_retry"] = float(prune)
+                    stats["may_retry"] = float(pruned)
                     return PlanResult(
                         PlanStatus.UNSOLVABLE_PROVEN, None,
                         ("the goal is unreachable even ignoring delete effects", *note), self._done(stats, t_start),
@@ -139,7 +142,7 @@ class TaskPlanner:
                     tuple(Step(i, Action.parse(a)) for i, a in steps), tuple(init), tuple(goal), tuple(facts)
                 )
                 return PlanResult(PlanStatus.SOLVED, plan, (), self._done(stats, t_start))
-        stats["may_retry"] = float(prune)
+        stats["may_retry"] = float(pruned)
         return self._limit(stats, t_start, f"no plan within the horizon limit of {lim.max_horizon} steps")
 
     def _done(self, stats: dict[str, float], t_start: float) -> dict[str, float]:

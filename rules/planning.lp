@@ -5,7 +5,8 @@
 %          failed/4, failed_when/2 (what failed earlier in this command, and what was perceived
 %          then: the system manager's failure feedback).
 % Outputs: occurs/2 (action instance, step), goal_unreachable/1, relaxed_ok/1 (lower bound),
-%          avoid/1 (planned actions not to plan again).
+%          avoid/1 (planned actions not to plan again), prune_on/0 (the object relevance pruning
+%          is in force).
 % Parts  : base (once), step(t) and check(t) for t = 1, 2, ...; #external query(t) asks for the
 %          goal at t (planner/task.py assigns it and releases it at the next horizon).
 %
@@ -33,9 +34,11 @@ maybe(F) :- derived(F, G1, G2), maybe(G1), maybe(G2).
 
 % ---- object relevance: the goal's objects and what the initial state links to them through
 % objects that are no anchor (the milk -> the juice in front of it -> ...; not through the fridge
-% to everything in it).  Only with prune_objects=1: planner/task.py retries with 0 (complete)
-% before it reports that no plan exists.
+% to everything in it).  Only with prune_objects=1, and only when the pruned actions keep a relaxed
+% way to the goal (pruned_short below): planner/task.py retries with 0 (complete) before it
+% reports that no plan exists.
 #const prune_objects = 1.
+prune_on :- prune_objects = 1, not pruned_short.
 robj(X) :- anchor(X).
 robj(X) :- goal(F), about(F, X).
 robj(X) :- goal(F), derived(F, G), about(G, X).
@@ -46,8 +49,31 @@ aarg(A, X) :- reach(A), pre(A, F), about(F, X).
 aarg(A, X) :- reach(A), npre(A, F), about(F, X).
 aarg(A, X) :- reach(A), add(A, F), about(F, X).
 aarg(A, X) :- reach(A), del(A, F), about(F, X).
-ok(A) :- reach(A), prune_objects = 0, not avoid(A).
-ok(A) :- reach(A), prune_objects = 1, not avoid(A), robj(X) : aarg(A, X).
+ok(A) :- reach(A), not prune_on, not avoid(A).
+ok(A) :- reach(A), prune_on, not avoid(A), robj(X) : aarg(A, X).
+
+% The pruned actions' relaxed fixpoint: the relevance and the relaxed levels below, for the pruned
+% actions, without the steps.  A goal outside it means the pruned search would only find, level by
+% level, that its relaxed levels stop short of the goal, and then search again without pruning: so
+% the grounder decides it here and the search is complete from the start (the same program as
+% prune_objects=0).
+pok(A) :- reach(A), not avoid(A), robj(X) : aarg(A, X).
+prel(F) :- goal(F).
+prel(G) :- prel(F), derived(F, G).
+prel(G1; G2) :- prel(F), derived(F, G1, G2).
+puse(A) :- pok(A), add(A, F), prel(F).
+pnegrel(F) :- puse(A), npre(A, F), maybe(F).
+puse(A) :- pok(A), del(A, F), pnegrel(F).
+prel(F) :- puse(A), pre(A, F).
+ptrack(F) :- prel(F).
+ptrack(F) :- pnegrel(F).
+pfix(F) :- initially(F), ptrack(F).
+pfix(neg(F)) :- pnegrel(F), not initially(F).
+pfix(F) :- derived(F, G), pfix(G).
+pfix(F) :- derived(F, G1, G2), pfix(G1), pfix(G2).
+pfix(F) :- puse(A), pfix(G) : pre(A, G); pfix(neg(G)) : npre(A, G); add(A, F), ptrack(F).
+pfix(neg(F)) :- puse(A), pfix(G) : pre(A, G); pfix(neg(G)) : npre(A, G); del(A, F), pnegrel(F).
+pruned_short :- goal(F), not pfix(F).
 
 % ---- failure feedback: a planned action whose same primitive failed the same hard way twice in
 % this command, in the same world, is not planned again (the first failure already changed the

@@ -4,6 +4,7 @@ edited rule file is read again (its version is its path and mtime)."""
 from __future__ import annotations
 
 import os
+import time
 import shutil
 from pathlib import Path
 
@@ -67,3 +68,22 @@ def test_decompose_reports_a_broken_library_by_file_and_line(tmp_path: Path) -> 
     edit(rules / "actions.lp", "inherits(affordance, approach_arm).", "inherits(affordance, approach_arm")
     with pytest.raises(RuleError, match=r"actions\.lp:\d+:\d+"):
         decompose(r.plan, rules=rules)
+
+
+def test_pruning_is_dropped_only_when_its_relaxed_levels_stop_short_of_the_goal() -> None:
+    # planning.lp's pruned_short: instead of a pruned search that finds this level by level and
+    # gives way to the complete one, the complete search from the start -- with the same plan
+    from stamp.planner.app.kitchen_gen import kitchen
+    from stamp.planner.task import TaskPlanner
+
+    init, goal, facts = problem("cup_table")
+    kept = plan(init, goal, facts)
+    assert kept.solved and kept.stats["pruned"] == 1.0
+    p = kitchen(8, 0, seed=2)
+    init = [s for s in p.init if not s.startswith("emptyHand")]
+    init += ["graspedBy(left_hand,obj_cup_a)", "graspedBy(right_hand,obj_cup_b)"]
+    facts = list(p.facts) + ["isa(obj_cup_a,cup)", "isa(obj_cup_b,cup)"]
+    dropped = plan(init, list(p.goal), facts)
+    complete = TaskPlanner()._plan(init, list(p.goal), facts, False, time.perf_counter())
+    assert dropped.stats["pruned"] == 0.0 and dropped.plan is not None and complete.plan is not None
+    assert dropped.plan.as_strings() == complete.plan.as_strings()

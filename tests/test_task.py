@@ -127,7 +127,8 @@ def test_object_pruning_falls_back_to_the_complete_search() -> None:
     init += ["graspedBy(left_hand,obj_cup_a)", "graspedBy(right_hand,obj_cup_b)"]
     facts = list(p.facts) + ["isa(obj_cup_a,cup)", "isa(obj_cup_b,cup)"]
     r = plan(init, list(p.goal), facts)
-    assert r.solved and r.plan is not None and "pruned_attempt_s" in r.stats
+    # (planning.lp finds the pruned actions' relaxed levels short of the goal: no pruned search first)
+    assert r.solved and r.plan is not None and r.stats["pruned"] == 0.0 and "pruned_attempt_s" not in r.stats
     assert len(r.plan) == 4  # put a cup down (into the fridge it opens) or hand it over, then the milk
     simulate(init, list(p.goal), facts, r.plan.as_strings())
 
