@@ -75,7 +75,7 @@ class SolveResult:
     cost: tuple[int, ...] = ()  # optimisation cost of that model (empty if none)
     models: int = 0  # how many models the search reported
     solve_s: float = 0.0
-    stats: dict[str, float] = field(default_factory=dict)
+    stats: dict[str, float] = field(default_factory=dict)  # clingo's summary times (Session.solve(times=True))
 
     @property
     def satisfiable(self) -> bool:
@@ -224,11 +224,13 @@ class Session:
         self._ctl.release_external(sym)
 
     # -- solving ----------------------------------------------------------------------------
-    def solve(self, assumptions: Sequence[tuple[FactLike, bool]] = (), shown: bool = True) -> SolveResult:
+    def solve(self, assumptions: Sequence[tuple[FactLike, bool]] = (), shown: bool = True, times: bool = False) -> SolveResult:
         """Solve; the last model's atoms are copied inside the callback (a Model dies after it).
 
         :param assumptions: (atom, truth) pairs that must hold in a model
         :param shown: copy the ``#show``-n atoms (True) or all atoms (False)
+        :param times: copy clingo's summary times into ``SolveResult.stats`` (clingo builds its whole
+            statistics tree for that: ~0.5 ms, as much as a knowledge inference's solving)
         """
         last: dict[str, Any] = {"symbols": (), "cost": (), "n": 0}
 
@@ -244,14 +246,17 @@ class Session:
         self.timings["solve_s"] += dt
         self.calls.append(("solve", dt))
         status = "sat" if res.satisfiable else "unsat" if res.unsatisfiable else "unknown"
-        summary = self._ctl.statistics.get("summary", {}) if self._ctl.statistics else {}
-        times = summary.get("times", {}) if isinstance(summary, dict) else {}
-        stats = {k: float(v) for k, v in times.items() if isinstance(v, (int, float))}
+        stats: dict[str, float] = {}
+        if times:
+            summary = self._ctl.statistics.get("summary", {}) if self._ctl.statistics else {}
+            summary_times = summary.get("times", {}) if isinstance(summary, dict) else {}
+            stats = {k: float(v) for k, v in summary_times.items() if isinstance(v, (int, float))}
         return SolveResult(status, last["symbols"], last["cost"], last["n"], dt, stats)
 
-    def solve_or_raise(self, assumptions: Sequence[tuple[FactLike, bool]] = (), shown: bool = True) -> SolveResult:
+    def solve_or_raise(self, assumptions: Sequence[tuple[FactLike, bool]] = (), shown: bool = True,
+                       times: bool = False) -> SolveResult:
         """Solve and raise :class:`RuleError` naming the rule files unless a model exists."""
-        res = self.solve(assumptions, shown)
+        res = self.solve(assumptions, shown, times)
         if res.status != "sat":
             names = ", ".join(str(f) for f in self.files) or "(no files)"
             why = "unsatisfiable" if res.status == "unsat" else "undecided (search interrupted)"

@@ -75,3 +75,13 @@ def test_message_parse_and_bad_facts() -> None:
     for bad in ["", "pose(obj_cup,", "X", "42"]:
         with pytest.raises(FactError):
             parse_fact(bad)
+
+
+def test_solver_times_only_when_asked() -> None:
+    # reading clingo's statistics tree costs as much as solving a small program: not by default
+    s = Session()
+    s.add_facts(["p(1)"])
+    s.ground()
+    assert s.solve().stats == {} and s.solve().atoms() == ["p(1)"]
+    stats = s.solve_or_raise(times=True).stats
+    assert "total" in stats and all(isinstance(v, float) for v in stats.values())
