@@ -17,7 +17,7 @@ from clingo import ast
 
 from stamp.reasoner.errors import RuleError
 from stamp.reasoner.paths import rules_dir as default_rules_dir
-from stamp.reasoner.solver import Session
+from stamp.reasoner.solver import Session, parse_program
 
 ACTIONS_FILE = "actions.lp"
 PLANNING_FILE = "planning.lp"
@@ -97,20 +97,25 @@ def predicate_names(files: Sequence[Path]) -> frozenset[str]:
 
 
 def preload_library(rules: str | Path | None = None) -> None:
-    """Parse the library with the planning and the decoding encodings and index their names.
+    """Parse the library with the planning and the decoding encodings, index their names, read its declarations.
 
     :raises RuleError: a file is missing or does not parse (``file:line:col``)
     """
     predicate_names([rule_file(ACTIONS_FILE, rules), rule_file(PLANNING_FILE, rules)])
     predicate_names([rule_file(ACTIONS_FILE, rules), rule_file(DECOMPOSE_FILE, rules)])
+    declarations(rules)
 
 
-def add_problem(s: Session, files: Sequence[Path], init: Sequence[str], goal: Sequence[str], facts: Sequence[str]) -> None:
+def add_problem(s: Session, files: Sequence[Path], init: Sequence[str], goal: Sequence[str], facts: Sequence[str],
+                reuse: bool = True) -> None:
     """Add ``init(F)``, ``goal(G)`` and those static facts whose predicate the rules mention.
 
-    One program text (parsing fact by fact costs more than planning a paper case); facts of
+    One program (parsing fact by fact costs more than planning a paper case); facts of
     predicates no rule reads (the ontology's labels, boxes, ...) are left out, as they change
     nothing.
+
+    :param reuse: keep the parsed program for the next session with the same facts (the
+        planner's and DecodePlan's of one plan); False for a few facts of one call only
     """
     wanted = predicate_names(files)
     lines = [f"init({a})." for a in init] + [f"goal({g})." for g in goal]
@@ -118,7 +123,33 @@ def add_problem(s: Session, files: Sequence[Path], init: Sequence[str], goal: Se
         f = f.strip().rstrip(".")
         if f.split("(", 1)[0].strip() in wanted:
             lines.append(f + ".")
-    s.add("\n".join(lines))
+    if not reuse:
+        s.add("\n".join(lines))
+        return
+    try:
+        program = _facts_program(tuple(lines))
+    except RuleError:
+        s.add("\n".join(lines))  # raises the session's RuleError, which says where
+        raise
+    s.add_statements(program)
+
+
+_FACTS: dict[tuple[str, ...], list[ast.AST]] = {}
+
+
+def _facts_program(lines: tuple[str, ...]) -> list[ast.AST]:
+    """The parsed program of ``lines`` (ground facts), kept for the calls of one command.
+
+    The task planner and DecodePlan of one plan (and a re-plan in the same states) add the same
+    facts: parsing them once and adding the syntax trees costs ~0.3 ms instead of ~1 ms of
+    parsing program text per session.
+    """
+    if lines not in _FACTS:
+        program = parse_program("\n".join(lines))
+        if len(_FACTS) >= 16:
+            _FACTS.pop(next(iter(_FACTS)))
+        _FACTS[lines] = program
+    return _FACTS[lines]
 
 
 @dataclass(frozen=True)

@@ -47,9 +47,9 @@ def decompose(
         return []
     files = [rule_file(ACTIONS_FILE, rules), rule_file(DECOMPOSE_FILE, rules)]
     s = session(files, args=["--warn=none"])
-    add_problem(s, files, plan.init, plan.goal, [
-        *plan.facts, *(f"step({st.index},{st.action})" for st in plan.steps), *bound_constraints,
-    ])
+    # the states and facts as the planner added them (parsed once for both), then this call's own
+    add_problem(s, files, plan.init, plan.goal, plan.facts)
+    add_problem(s, files, (), (), [*(f"step({st.index},{st.action})" for st in plan.steps), *bound_constraints], reuse=False)
     if not _SHOW_PROGRAM:
         _SHOW_PROGRAM.extend(parse_program(_SHOW))
     s.add_statements(_SHOW_PROGRAM)

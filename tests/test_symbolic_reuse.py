@@ -87,3 +87,41 @@ def test_pruning_is_dropped_only_when_its_relaxed_levels_stop_short_of_the_goal(
     complete = TaskPlanner()._plan(init, list(p.goal), facts, False, time.perf_counter())
     assert dropped.stats["pruned"] == 0.0 and dropped.plan is not None and complete.plan is not None
     assert dropped.plan.as_strings() == complete.plan.as_strings()
+
+
+def fresh() -> None:
+    """Forget everything parsed and read (as a new process would start)."""
+    from stamp.planner import actions
+
+    for cache in (actions._PARSED, actions._NAMES, actions._DECLARED, actions._FACTS):
+        cache.clear()
+
+
+def outcome(init: list[str], goal: list[str], facts: list[str]) -> tuple:
+    r = plan(init, goal, facts)
+    assert r.plan is not None
+    return r.status, r.plan.as_strings(), r.messages, [p.as_dict() for p in decompose(r.plan, ["constraint(transfer_object,robot_group,dual_arm)"])]
+
+
+def test_calls_of_one_command_reuse_parsed_facts_with_the_fresh_answers() -> None:
+    # the same static facts, states that change between the calls (the cup taken, then handed over
+    # halfway): every answer is the one a fresh process gives
+    init, goal, facts = problem("cup_table")
+    held = [s for s in init if s not in ("emptyHand(right_hand)", "openedHand(right_hand)", "on(obj_mug,obj_table)")]
+    held.append("graspedBy(right_hand,obj_mug)")
+    calls = [init, held, init, held]
+    fresh()
+    again = [outcome(i, goal, facts) for i in calls]
+    first = []
+    for i in calls:
+        fresh()
+        first.append(outcome(i, goal, facts))
+    assert again == first
+    assert "hold_object(right_hand,obj_mug,obj_table)" in again[0][1]
+    assert again[1][1] == ["deliver_object(right_hand,obj_mug,obj_human)"]
+
+
+def test_a_malformed_fact_is_reported_by_the_session() -> None:
+    init, goal, facts = problem("cup_table")
+    with pytest.raises(RuleError, match=r"<block>:\d+:\d+"):
+        plan(init, goal, [*facts, "isa(obj_mug,"])
