@@ -12,7 +12,7 @@ def _trial(seed: int, success: bool, reasoning: float, motion: float, movement: 
     timings = {"knowledge_reasoning": reasoning, "task_planning": 0.004, "motion_planning": motion,
                "robot_movement": movement, "total": reasoning + motion + 1.0}
     return {"case": 1, "seed": seed, "success": success, "failure": None if success else "no IK solution",
-            "timings": timings}
+            "timings": timings, "calls": {"knowledge_reasoning": 2, "task_planning": 1, "motion_planning": 3}}
 
 
 def test_parse_cases_ranges_and_lists() -> None:
@@ -46,13 +46,17 @@ def test_summary_of_errored_trials_has_no_times() -> None:
 
 
 def test_targets_met_and_missed() -> None:
-    good = _summary(1, [_trial(0, True, 0.005, 0.4), _trial(1, True, 0.007, 0.6)])
-    bad = _summary(1, [_trial(0, True, 0.005, 1.5), _trial(1, False, 0.030, 1.7, movement=PAPER[1][4] + 1)])
+    # reasoning and task planning per call (a run of two inferences: 10 ms is 5 ms a call), motion
+    # planning per run, success in at least 49 of 50 trials
+    good = _summary(1, [_trial(0, True, 0.008, 0.4), _trial(1, True, 0.010, 0.6)])
+    bad = _summary(1, [_trial(0, True, 0.010, 1.5), _trial(1, False, 0.030, 1.7, movement=PAPER[1][4] + 1)])
     ok_line, miss_line = target_lines([good, bad])
     assert ok_line == "case 1: all targets met"
-    assert "success 50% < 100%" in miss_line
+    assert "success 50% < 98%" in miss_line
     assert "motion_planning 1.60 s > 1 s" in miss_line
-    assert "knowledge_reasoning" in miss_line
+    assert "knowledge_reasoning 10.0 ms per call > 5 ms" in miss_line
+    nearly = _summary(1, [_trial(k, k != 0, 0.008, 0.4) for k in range(50)])
+    assert target_lines([nearly])[0] == "case 1: all targets met"  # 49 of 50
 
 
 def test_table_puts_the_paper_beside_ours() -> None:

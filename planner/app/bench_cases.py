@@ -35,7 +35,9 @@ PAPER = {
     8: (0.92, 1.38, 0.51, 8.62, 320.89, 331.40),
 }
 MODULES = ("knowledge_reasoning", "task_planning", "motion_planning", "robot_movement", "total")
-TARGETS = {"knowledge_reasoning": 0.010, "task_planning": 0.020, "motion_planning": 1.0}
+SUCCESS_TARGET = 0.98  # every case (issue 12: 49 of 50 trials)
+PER_CALL_TARGETS = {"knowledge_reasoning": 0.005, "task_planning": 0.020}  # one call inside a run (issue 14)
+RUN_TARGETS = {"motion_planning": 1.0}  # the sum over a run's calls
 PER_CALL = ("knowledge_reasoning", "task_planning", "motion_planning")
 TOGETHER_TARGET_S = 60.0  # issue 6: the eight cases together, headless, on this machine
 
@@ -159,12 +161,16 @@ def target_lines(rows: Iterable[dict[str, Any]]) -> list[str]:
     out = []
     for r in rows:
         misses = []
-        if r["success_rate"] < 1.0:
-            misses.append(f"success {r['success_rate'] * 100:.0f}% < 100%")
-        for m, bound in TARGETS.items():
+        if r["success_rate"] < SUCCESS_TARGET:
+            misses.append(f"success {r['success_rate'] * 100:.0f}% < {SUCCESS_TARGET * 100:g}%")
+        for m, bound in PER_CALL_TARGETS.items():
+            v = r.get(f"{m}_per_call_s")
+            if v is None or v > bound:
+                misses.append(f"{m} {_fmt(v, True)} per call > {bound * 1000:g} ms")
+        for m, bound in RUN_TARGETS.items():
             v = r.get(f"{m}_s")
             if v is None or v > bound:
-                misses.append(f"{m} {_fmt(v, m != 'motion_planning')} > {bound if m == 'motion_planning' else bound * 1000:g}{' s' if m == 'motion_planning' else ' ms'}")
+                misses.append(f"{m} {_fmt(v)} > {bound:g} s")
         mv = r.get("robot_movement_s")
         if mv is None or mv > PAPER[r["case"]][4]:
             misses.append(f"robot movement {_fmt(mv)} > paper {PAPER[r['case']][4]} s")
