@@ -76,6 +76,28 @@ def test_a_bottle_leaning_on_the_closed_door_from_inside_does_not_block_its_open
     assert math.degrees(w.door_angle("obj_fridge")) > 80.0
 
 
+def test_a_relocation_place_keeps_the_blocked_grasp_free_only_where_the_arm_reaches_it(fridge):
+    # the juice's place must leave the milk's grasp free, as the arm reaches it from where the base stands;
+    # from a stance the milk is out of reach from, the grasp says nothing (the base stands elsewhere for it)
+    from stamp.planner.motion.place import _frees
+    from stamp.planner.motion.samplers import Placement
+
+    w, bm = fridge
+    _open_fridge(w, bm, "right_hand")
+    msg = build_message("relocate_obstacle", ["right_hand", "obj_juice", "obj_milk", "obj_fridge"], [], world_view(w))
+    juice, milk = msg.target_object, msg.destination
+    assert juice is not None and milk is not None
+    (mx, my, mz), _ = w.body_pose("obj_milk")
+    here = Placement((mx - 0.1, my, mz), juice.pose.rpy[2], 0.0)  # right in front of the milk
+    aside = Placement((mx - 0.1, my + 0.16, mz), juice.pose.rpy[2], 0.0)
+    frees = _frees(bm.ctx, msg, juice, milk, "right_hand")
+    assert frees(here) == "obj_milk could not be grasped with obj_juice there"
+    assert frees(aside) is None
+    x, y, yaw = w.robot.base_pose()
+    with bm.ctx.assume(BASE_JOINTS, (x - 1.0, y, yaw), {}):  # a metre back: the milk out of reach
+        assert _frees(bm.ctx, msg, juice, milk, "right_hand")(here) is None
+
+
 def test_the_door_does_not_swing_into_what_stands_in_its_sweep(fridge):
     w, bm = fridge
     _step(w, bm, "approach_base", ["obj_fridge"])
@@ -198,6 +220,19 @@ def test_the_milk_reached_deep_in_the_fridge_is_lifted_before_the_drive():
     out = _trial(7, 9, str(Path(__file__).parent / "scenarios" / "case7_milk_fridge.toml"), 1.0, None, None)
     assert out["success"], out["failure"]
     assert out["retries"] == 0
+
+
+def test_the_juice_is_set_aside_from_where_the_milk_is_out_of_reach_then_the_base_drives_for_the_milk():
+    # case 7 as the bench runs it at seed 14: no stance in front of the open fridge serves both the juice's
+    # relocation and the milk's grasp behind it; the base stands where the relocation is feasible, sets the
+    # juice aside, then drives again for the milk (two retries) -- it used to find no stance and give up
+    from pathlib import Path
+
+    from stamp.planner.app.bench_cases import _trial
+
+    out = _trial(7, 14, str(Path(__file__).parent / "scenarios" / "case7_milk_fridge.toml"), 1.0, None, None)
+    assert out["success"], out["failure"]
+    assert out["retries"] <= 2
 
 
 @pytest.mark.parametrize("case,seed", [(7, 19), (8, 35)])

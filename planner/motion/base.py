@@ -465,6 +465,18 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
                 fallback.append(g)
         reason, kind = f"no stance from which {nxt.action} is feasible", NO_STANCE  # type: ignore[union-attr]
         yield from fallback[:MAX_FALLBACK]
+        if len(serve) < 2:
+            return
+        # no stance serves every arm action before the next base move (the juice set aside from where the
+        # milk behind it is out of reach): one that serves the first; what follows is then found
+        # unreachable from there, and the next plan drives again for it
+        for waist, g in [*((w, g) for w in (False, True) for g in pool), *((w, g) for g in stay for w in (False, True))]:
+            if g in tried:
+                continue
+            now = arms if g != here else dict(zip(arms, ctx.joint_positions(tuple(arms))))
+            if feasible_for_all(ctx, rec, g, serve[:1], now, msg.person_reach, waist) == FEASIBLE:
+                rec.reject(f"{nxt.action} feasible from there, not what follows it")  # type: ignore[union-attr]
+                yield g
 
     for g in serving():
         if g in tried:

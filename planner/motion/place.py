@@ -238,11 +238,21 @@ def _judge(ctx: Ctx, msg: BehaviorMessage, obj: ObjectMsg) -> Accept:
     return judge
 
 
+OUT_OF_SCENE = ((0.0, 0.0, -50.0), (0.0, 0.0, 0.0, 1.0))  # where an object stands when judged as gone
+
+
 def _frees(ctx: Ctx, msg: BehaviorMessage, obj: ObjectMsg, blocked: ObjectMsg | None, hand: str) -> Accept:
-    """What a relocation's place must leave free: the blocked object's own grasp."""
+    """What a relocation's place must leave free: the blocked object's own grasp -- where the arm reaches it
+    from here at all with the object gone (else only what the place means says, the base stands elsewhere
+    for the grasp)."""
+    judged: list[bool] = []
 
     def frees(pl: Placement) -> str | None:
-        if blocked is not None and not _grasp_free(ctx, msg, blocked, hand, {obj.name: _object_pose(obj, pl)}):
+        if blocked is None:
+            return None
+        if not judged:
+            judged.append(_grasp_free(ctx, msg, blocked, hand, {obj.name: OUT_OF_SCENE}))
+        if judged[0] and not _grasp_free(ctx, msg, blocked, hand, {obj.name: _object_pose(obj, pl)}):
             return f"{blocked.name} could not be grasped with {obj.name} there"
         return None
 
