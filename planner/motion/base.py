@@ -8,14 +8,14 @@ from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
-from stamp.planner.motion.geometry import matrix_from_quat, wrap_angle
+from stamp.planner.motion.geometry import matrix_from_quat
 from stamp.planner.motion.message import BehaviorMessage, free_handle
 from stamp.planner.motion.ompl_backend import PlanOptions
 from stamp.planner.motion.context import Ctx
 from stamp.planner.motion.lookahead import (FEASIBLE, MOVABLE_IN_WAY, WAIST_BLIND, arm_actions, feasible_for_all, home_yaw_towards, stow_end,
                                       target_point)
 from stamp.planner.motion.stand import AVOID_M, MAX_LOOK, stance_pool, stand_validity
-from stamp.planner.motion.floor import BASE_CLEARANCE, base_validity, footprints, in_base_frame, rect_hits_box
+from stamp.planner.motion.floor import BASE_CLEARANCE, base_validity, footprints, in_base_frame, path_free, rect_hits_box, yaw_in_limits
 from stamp.planner.motion.results import GOAL_COLLISION, NO_PATH, NO_STANCE, NO_WAY, MotionResult, Recorder, Step
 from stamp.planner.motion.skills import arm_joints, cartesian_path, check_segments, lift_path, plan_path, riders, supports_of, timed
 from stamp.sim.types import ARM_JOINTS, BASE_JOINTS, TOOL_LINKS, WAIST_JOINTS
@@ -31,25 +31,6 @@ GOOD_BASE = 1.25  # RRT* stops at a path this much longer than the straight line
 RIDER_TILT = math.radians(6.0)  # a carried tray tilts no more than this while something stands on it
 STOWED = 0.15  # rad: an arm this near its home posture is left as it is
 MAX_FALLBACK = 3  # stances where only a movable thing is in the way, tried in turn (a narrow way to one)
-
-
-def _path_free(valid: Callable[[Sequence[float]], bool], path: Sequence[Sequence[float]], step: float = 0.02) -> bool:
-    """Every segment of a base path free on the 2D map (the base validity is a plain function)."""
-    for a, b in zip(path, path[1:]):
-        n = max(1, int(math.ceil(max(abs(x - y) for x, y in zip(a, b)) / step)))
-        if not all(valid([x + (y - x) * k / n for x, y in zip(a, b)]) for k in range(1, n + 1)):
-            return False
-    return True
-
-
-def _yaw_in_limits(path: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
-    """The path with its yaw inside the base joint's limits (-pi..pi): shifted by a full turn if
-    that fits, else each yaw wrapped (the base turns the other way round where it would cross pi)."""
-    yaws = [q[2] for q in path]
-    for k in (0, -1, 1):
-        if all(-math.pi <= y + 2 * math.pi * k <= math.pi for y in yaws):
-            return [(q[0], q[1], q[2] + 2 * math.pi * k) for q in path]
-    return [(q[0], q[1], wrap_angle(q[2])) for q in path]
 
 
 def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: str) -> list[Step] | None:
@@ -341,7 +322,7 @@ def _escape(start: Sequence[float], valid: Callable[[Sequence[float]], bool],
     for d in (0.05, 0.1, 0.15, 0.2, 0.3):
         for turn in (math.pi, 0.75 * math.pi, -0.75 * math.pi, 0.5 * math.pi, -0.5 * math.pi):
             q = (x + d * math.cos(yaw + turn), y + d * math.sin(yaw + turn), yaw)
-            if valid(q) and _path_free(floor, [tuple(start), q]):
+            if valid(q) and path_free(floor, [tuple(start), q]):
                 return q
     return None
 
@@ -446,14 +427,17 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         if not serve:
             yield from pool
             return
-        for waist, g in [*((w, g) for w in (False, True) for g in pool), *((w, g) for g in stay for w in (False, True))]:
+        order = [*((w, g) for w in (False, True) for g in pool), *((w, g) for g in stay for w in (False, True))]
+
+        def arms_at(g: tuple[float, float, float]) -> dict[str, float]:  # staying, the arms need not stow: as they are
+            return arms if g != here else dict(zip(arms, ctx.joint_positions(tuple(arms))))
+
+        for waist, g in order:
             if g in tried:
                 continue
             key = (g, waist if not all(m.behavior in WAIST_BLIND for m in serve) else None)
             if key not in verdicts:
-                # staying where it stands, the arms need not stow: judged as they are
-                now = arms if g != here else dict(zip(arms, ctx.joint_positions(tuple(arms))))
-                verdicts[key] = feasible_for_all(ctx, rec, g, serve, now, msg.person_reach, waist)
+                verdicts[key] = feasible_for_all(ctx, rec, g, serve, arms_at(g), msg.person_reach, waist)
             elif waist:
                 continue  # the same verdict as without the waist: said already
             verdict = verdicts[key]
@@ -470,11 +454,8 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         # no stance serves every arm action before the next base move (the juice set aside from where the
         # milk behind it is out of reach): one that serves the first; what follows is then found
         # unreachable from there, and the next plan drives again for it
-        for waist, g in [*((w, g) for w in (False, True) for g in pool), *((w, g) for g in stay for w in (False, True))]:
-            if g in tried:
-                continue
-            now = arms if g != here else dict(zip(arms, ctx.joint_positions(tuple(arms))))
-            if feasible_for_all(ctx, rec, g, serve[:1], now, msg.person_reach, waist) == FEASIBLE:
+        for waist, g in order:
+            if g not in tried and feasible_for_all(ctx, rec, g, serve[:1], arms_at(g), msg.person_reach, waist) == FEASIBLE:
                 rec.reject(f"{nxt.action} feasible from there, not what follows it")  # type: ignore[union-attr]
                 yield g
 
@@ -497,8 +478,8 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
         if len(last) == 2:
             yaw = path[-1][2]
             path.append((g[0], g[1], yaw))
-        path = _yaw_in_limits(path)
-        if not _path_free(valid, path[len(escape):]):
+        path = yaw_in_limits(path)
+        if not path_free(valid, path[len(escape):]):
             reason = GOAL_COLLISION
             continue
         steps = [*stow, timed(ctx, BASE_JOINTS, path, slow=0.8, acc_factor=1.0)]

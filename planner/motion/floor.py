@@ -13,7 +13,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from stamp.planner.motion.context import Ctx
-from stamp.planner.motion.geometry import yaw_of
+from stamp.planner.motion.geometry import wrap_angle, yaw_of
 from stamp.planner.motion.message import BehaviorMessage, ObjectMsg
 from stamp.sim.types import BASE_JOINTS
 
@@ -137,3 +137,22 @@ def in_base_frame(ctx: Ctx, p: Sequence[float]) -> tuple[float, float]:
     bx, by, yaw = ctx.joint_positions(BASE_JOINTS)
     dx, dy = p[0] - bx, p[1] - by
     return (dx * math.cos(yaw) + dy * math.sin(yaw), -dx * math.sin(yaw) + dy * math.cos(yaw))
+
+
+def path_free(valid: Callable[[Sequence[float]], bool], path: Sequence[Sequence[float]], step: float = 0.02) -> bool:
+    """Every segment of a base path free on the 2D map (the base validity is a plain function)."""
+    for a, b in zip(path, path[1:]):
+        n = max(1, int(math.ceil(max(abs(x - y) for x, y in zip(a, b)) / step)))
+        if not all(valid([x + (y - x) * k / n for x, y in zip(a, b)]) for k in range(1, n + 1)):
+            return False
+    return True
+
+
+def yaw_in_limits(path: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
+    """The path with its yaw inside the base joint's limits (-pi..pi): shifted by a full turn if
+    that fits, else each yaw wrapped (the base turns the other way round where it would cross pi)."""
+    yaws = [q[2] for q in path]
+    for k in (0, -1, 1):
+        if all(-math.pi <= y + 2 * math.pi * k <= math.pi for y in yaws):
+            return [(q[0], q[1], q[2] + 2 * math.pi * k) for q in path]
+    return [(q[0], q[1], wrap_angle(q[2])) for q in path]
