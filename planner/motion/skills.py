@@ -295,13 +295,14 @@ def open_close_hand_step(action: str, hand: str) -> Step:
 
 def reach_goal(ctx: Ctx, rec: Recorder, hand: str, cands: Sequence[tuple[np.ndarray, np.ndarray]], valid: Any,
                names: tuple[str, ...], start: Config, accept: Callable[[Config], Any] | None = None,
-               pos_tol: float | None = None) -> tuple[Any, ...] | str:
+               pos_tols: Sequence[float | None] = (None,)) -> tuple[Any, ...] | str:
     """The first candidate tool pose (rotation matrix, position) with an IK solution that is free, passes
     ``accept`` and is reached by a planned path: (goal q, path, what accept returned), or a failure reason.
 
     Several distinct IK solutions of a candidate are tried. ``accept(q)`` (the final straight stretch
-    from a pre-grasp, say) returns what the caller needs next, or a reason (a str) to go on. ``pos_tol``:
-    how near each candidate's position the tool must come (default :meth:`Ctx.ik`'s).
+    from a pre-grasp, say) returns what the caller needs next, or a reason (a str) to go on. ``pos_tols``:
+    how near each candidate's position the tool must come, tried in turn for each candidate (None:
+    :meth:`Ctx.ik`'s own), so the candidates' order comes first.
     """
     from stamp.planner.motion.geometry import quat_from_matrix
     from stamp.planner.motion.results import GOAL_COLLISION, NO_IK, NO_PATH
@@ -312,8 +313,9 @@ def reach_goal(ctx: Ctx, rec: Recorder, hand: str, cands: Sequence[tuple[np.ndar
         if rec.over_budget():
             break
         rec.candidates += 1
-        for q in ik_solutions(ctx, hand, (tuple(p), quat_from_matrix(m)), seeds=[start[-6:]], use_waist=len(names) > 6,
-                              pos_tol=pos_tol):
+        sols = (q for tol in pos_tols for q in ik_solutions(ctx, hand, (tuple(p), quat_from_matrix(m)), seeds=[start[-6:]],
+                                                             use_waist=len(names) > 6, pos_tol=tol))
+        for q in sols:
             with valid.preserved():
                 free = valid(q)
             if not free:

@@ -231,18 +231,21 @@ def _transfer_to(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
     if msg.robot_group.startswith("dual"):
         return _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps)
     got: tuple | str = NO_IK
+    # an offer where the person's hand will reach out to (their raised arm cannot come nearer) within a few
+    # mm, else within IK's usual 1 cm (at the edge of the arm's reach): where the constraints turn a part to
+    # the person, each offer pose in their order as precise as it goes (the part's turn first), else every
+    # pose precise first; onto an extended hand the object is lowered anyway
+    passes = ([(None,)] if msg.goal_name != "person_reach" else [(OFFER_TOL, None)] if msg.target_affordance
+              else [(OFFER_TOL,), (None,)])
     alone = baseline or offer_in_reach(ctx, msg, hand)
-    # the arm alone first; the waist helps when the carried load left it bent; an offer where the person's
-    # hand will reach out to (their raised arm cannot come nearer) within a few mm first, else within IK's
-    # usual 1 cm (at the edge of the arm's reach); onto an extended hand the object is lowered anyway
-    for tol in ((OFFER_TOL, None) if msg.goal_name == "person_reach" else (None,)):
-        for waist in (False, True):
+    for tols in passes:
+        for waist in (False, True):  # the arm alone first; the waist helps when the carried load left it bent
             if not waist and not alone:
                 continue  # no offer pose the arm alone reaches (the look-ahead's quick test): the waist must help
             names = arm_joints(hand, waist)
             start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
             valid = rec.watch(ctx.validity(names, held=[held]))
-            got = reach_goal(ctx, rec, hand, cands, valid, names, start, pos_tol=tol)
+            got = reach_goal(ctx, rec, hand, cands, valid, names, start, pos_tols=tols)
             if not isinstance(got, str):
                 break
         if not isinstance(got, str):
