@@ -218,3 +218,16 @@ def test_a_base_move_stays_where_the_next_arm_action_can_be_done_from_if_no_stan
     assert out["success"] and out["retries"] == 0, out["replans"]
     assert [p for p in out["executed"] if p.startswith("approach_base(obj_human")], out["executed"]
     assert "graspedBy(obj_human,obj_cup)" in out["final_states"]
+
+
+def test_the_handle_still_faces_the_person_when_the_offer_is_planned_precisely():
+    # case 2 as the bench runs it at seed 5: the handover is planned with the tool within 4 mm of the offer
+    # where it can be, but the handle's turn to the person comes first -- taking the precise pose over all
+    # offer poses first had turned the handle 15 degrees away (the rules allow 20)
+    from pathlib import Path
+
+    from stamp.planner.app.bench_cases import _trial
+
+    out = _trial(2, 5, str(Path(__file__).parent / "scenarios" / "case2_cup_handle.toml"), 1.0, None, None)
+    assert out["success"], out["failure"]
+    assert out["metrics"]["handle_angle_deg"] < 10.0
