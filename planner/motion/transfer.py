@@ -231,12 +231,11 @@ def _transfer_to(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
     if msg.robot_group.startswith("dual"):
         return _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps)
     got: tuple | str = NO_IK
-    # an offer where the person's hand will reach out to (their raised arm cannot come nearer) within a few
-    # mm, else within IK's usual 1 cm (at the edge of the arm's reach): where the constraints turn a part to
-    # the person, each offer pose in their order as precise as it goes (the part's turn first), else every
-    # pose precise first; onto an extended hand the object is lowered anyway
-    passes = ([(None,)] if msg.goal_name != "person_reach" else [(OFFER_TOL, None)] if msg.target_affordance
-              else [(OFFER_TOL,), (None,)])
+    # an offer where the person's hand will reach out to (their raised arm cannot come nearer) with nothing
+    # to turn to the person: every offer pose within a few mm first, else within IK's usual 1 cm (at the
+    # edge of the arm's reach); where the constraints turn a part to the person, the offer poses in their
+    # order (the part's turn first); onto an extended hand the object is lowered anyway
+    passes = [(OFFER_TOL,), (None,)] if msg.goal_name == "person_reach" and not msg.target_affordance else [(None,)]
     alone = baseline or offer_in_reach(ctx, msg, hand)
     for tols in passes:
         for waist in (False, True):  # the arm alone first; the waist helps when the carried load left it bent
