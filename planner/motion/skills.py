@@ -295,14 +295,13 @@ def open_close_hand_step(action: str, hand: str) -> Step:
 
 def reach_goal(ctx: Ctx, rec: Recorder, hand: str, cands: Sequence[tuple[np.ndarray, np.ndarray]], valid: Any,
                names: tuple[str, ...], start: Config, accept: Callable[[Config], Any] | None = None,
-               pos_tols: Sequence[float | None] = (None,)) -> tuple[Any, ...] | str:
+               pos_tol: float | None = None) -> tuple[Any, ...] | str:
     """The first candidate tool pose (rotation matrix, position) with an IK solution that is free, passes
     ``accept`` and is reached by a planned path: (goal q, path, what accept returned), or a failure reason.
 
     Several distinct IK solutions of a candidate are tried. ``accept(q)`` (the final straight stretch
-    from a pre-grasp, say) returns what the caller needs next, or a reason (a str) to go on. ``pos_tols``:
-    how near each candidate's position the tool must come, tried in turn for each candidate (None:
-    :meth:`Ctx.ik`'s own), so the candidates' order comes first.
+    from a pre-grasp, say) returns what the caller needs next, or a reason (a str) to go on. ``pos_tol``:
+    how near each candidate's position the tool must come (None: :meth:`Ctx.ik`'s own).
     """
     from stamp.planner.motion.geometry import quat_from_matrix
     from stamp.planner.motion.results import GOAL_COLLISION, NO_IK, NO_PATH
@@ -313,9 +312,8 @@ def reach_goal(ctx: Ctx, rec: Recorder, hand: str, cands: Sequence[tuple[np.ndar
         if rec.over_budget():
             break
         rec.candidates += 1
-        sols = (q for tol in pos_tols for q in ik_solutions(ctx, hand, (tuple(p), quat_from_matrix(m)), seeds=[start[-6:]],
-                                                             use_waist=len(names) > 6, pos_tol=tol))
-        for q in sols:
+        for q in ik_solutions(ctx, hand, (tuple(p), quat_from_matrix(m)), seeds=[start[-6:]], use_waist=len(names) > 6,
+                              pos_tol=pos_tol):
             with valid.preserved():
                 free = valid(q)
             if not free:

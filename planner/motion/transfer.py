@@ -235,16 +235,16 @@ def _transfer_to(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
     # to turn to the person: every offer pose within a few mm first, else within IK's usual 1 cm (at the
     # edge of the arm's reach); where the constraints turn a part to the person, the offer poses in their
     # order (the part's turn first); onto an extended hand the object is lowered anyway
-    passes = [(OFFER_TOL,), (None,)] if msg.goal_name == "person_reach" and not msg.target_affordance else [(None,)]
+    tols = (OFFER_TOL, None) if msg.goal_name == "person_reach" and not msg.target_affordance else (None,)
     alone = baseline or offer_in_reach(ctx, msg, hand)
-    for tols in passes:
+    for tol in tols:
         for waist in (False, True):  # the arm alone first; the waist helps when the carried load left it bent
             if not waist and not alone:
                 continue  # no offer pose the arm alone reaches (the look-ahead's quick test): the waist must help
             names = arm_joints(hand, waist)
             start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
             valid = rec.watch(ctx.validity(names, held=[held]))
-            got = reach_goal(ctx, rec, hand, cands, valid, names, start, pos_tols=tols)
+            got = reach_goal(ctx, rec, hand, cands, valid, names, start, pos_tol=tol)
             if not isinstance(got, str):
                 break
         if not isinstance(got, str):
