@@ -235,14 +235,17 @@ def test_the_juice_is_set_aside_from_where_the_milk_is_out_of_reach_then_the_bas
     assert out["retries"] <= 2
 
 
-@pytest.mark.parametrize("case,seed", [(7, 19), (8, 35)])
+@pytest.mark.parametrize("case,seed", [(7, 19), (8, 35), (8, 22)])
 def test_handovers_the_bench_found_failing(case, seed):
     # the cases as the bench runs them (randomized poses, the default spread):
     # - case 7 seed 19: the carton was offered with its bottom 7.4 cm over the person's palm, which the
     #   person's raised arm cannot come nearer; IK had put the tool 1-2 cm off the offer (it took answers
     #   within 1 cm and 10 degrees), and the person could not take it, twice;
     # - case 8 seed 35: the loaded tray's goal was free and level from the stance the look-ahead accepted,
-    #   but no level way led there ("no path within the time limit"); the look-ahead now asks for one
+    #   but no level way led there ("no path within the time limit"); the look-ahead now asks for one;
+    # - case 8 seed 22: the tray taken from above was drawn in before the drive tilted 3.03 degrees (the
+    #   draw-in allowed 6), and every offer kept that tilt, past the handover's 3: "no stance from which
+    #   transfer_object is feasible", four times
     from pathlib import Path
 
     from stamp.planner.app.bench_cases import _trial

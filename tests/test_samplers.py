@@ -7,8 +7,9 @@ import itertools
 import math
 
 import numpy as np
+import pytest
 
-from stamp.planner.motion.geometry import matrix_from_rpy
+from stamp.planner.motion.geometry import levelling, matrix_from_rpy
 from stamp.planner.motion.message import AffordanceMsg, Pose6D
 from stamp.planner.motion.samplers import FLOOR_CLEARANCE, _corners, grasps, placements, stances
 from stamp.sim.types import HandGeometry
@@ -105,3 +106,15 @@ def test_stances_face_the_target_from_within_reach_free_on_the_map() -> None:
         assert 0.22 - 1e-9 <= math.hypot(wx - target[0], wy - target[1]) <= 0.45 + 1e-9
     x, y, yaw = got[0].pose
     assert x < table[0] and abs(math.atan2(target[1] - y, target[0] - x) - yaw) < math.radians(40)  # from the robot's side, facing it
+
+
+@pytest.mark.parametrize("rpy", [(0.05, 0.0, 0.3), (0.0, -0.04, -2.0), (0.03, 0.02, 1.0), (0.0, 0.0, 0.7)])
+def test_levelling_takes_the_tilt_out_and_keeps_the_heading(rpy):
+    # a loaded tray is offered level: the smallest turn that brings its up axis back to the vertical
+    m = matrix_from_rpy(rpy)
+    fixed = levelling(m) @ m
+    assert np.allclose(fixed[:, 2], (0.0, 0.0, 1.0), atol=1e-9)
+    assert math.atan2(fixed[1, 0], fixed[0, 0]) == pytest.approx(rpy[2], abs=0.01)  # the heading stays (nearly)
+    tilt = math.acos(max(-1.0, min(1.0, m[2, 2])))
+    angle = math.acos(max(-1.0, min(1.0, (np.trace(levelling(m)) - 1) / 2)))
+    assert angle == pytest.approx(tilt, abs=1e-9)  # no more turn than the tilt itself

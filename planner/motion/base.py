@@ -16,6 +16,7 @@ from stamp.planner.motion.lookahead import (FEASIBLE, MOVABLE_IN_WAY, WAIST_BLIN
                                       target_point)
 from stamp.planner.motion.stand import AVOID_M, MAX_LOOK, stance_pool, stand_validity
 from stamp.planner.motion.floor import BASE_CLEARANCE, base_validity, footprints, in_base_frame, path_free, rect_hits_box, yaw_in_limits
+from stamp.planner.motion.transfer import LEVEL_TILT
 from stamp.planner.motion.results import GOAL_COLLISION, NO_PATH, NO_STANCE, NO_WAY, MotionResult, Recorder, Step
 from stamp.planner.motion.skills import arm_joints, cartesian_path, check_segments, lift_path, plan_path, riders, supports_of, timed
 from stamp.sim.types import ARM_JOINTS, BASE_JOINTS, TOOL_LINKS, WAIST_JOINTS
@@ -29,6 +30,7 @@ QUICK_BASE_CHECKS = 4000
 BASE_CHECKS = 25000
 GOOD_BASE = 1.25  # RRT* stops at a path this much longer than the straight line (+20 cm)
 RIDER_TILT = math.radians(6.0)  # a carried tray tilts no more than this while something stands on it
+DRAW_TILT = LEVEL_TILT / 2  # ... and turns no more than this as it is lifted and drawn in (the handover's level way starts there)
 STOWED = 0.15  # rad: an arm this near its home posture is left as it is
 MAX_FALLBACK = 3  # stances where only a movable thing is in the way, tried in turn (a narrow way to one)
 
@@ -99,7 +101,8 @@ def _carry_lift(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, carrie
     p0, orn = ctx.tool_pose(hand)
     up = (p0[0], p0[1], p0[2] + CARRY_LIFT)
     valid = ctx.validity(names, held=[held], ignore=supports_of(msg, obj) + carried[1:])
-    lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3)
+    # (a loaded tray kept level on the way up: IK's usual 10 degrees would tip what stands on it)
+    lifted = cartesian_path(ctx, hand, names, q0, (p0, orn), (up, orn), n=3, turn_tol=DRAW_TILT if level is not None else None)
     if lifted is not None and check_segments(valid, lifted):
         return [timed(ctx, names, lifted, slow=0.25)], w0, lifted, up
     if level is None:
@@ -145,7 +148,7 @@ def _draw_in_level(ctx: Ctx, hand: str, names: tuple[str, ...], q: tuple[float, 
     sh = np.asarray(ctx.shoulder(hand))
     for reach in (0.34, 0.4, 0.28):
         end = (sh[0] + fwd[0] * reach, sh[1] + fwd[1] * reach, up[2])
-        path = cartesian_path(ctx, hand, names, q, (up, orn), (end, orn), n=8, turn_tol=RIDER_TILT)
+        path = cartesian_path(ctx, hand, names, q, (up, orn), (end, orn), n=8, turn_tol=DRAW_TILT)
         if path is None:
             continue
         full = [tuple(ctx.joint_positions(WAIST_JOINTS)) + tuple(p) for p in path]

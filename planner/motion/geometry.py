@@ -65,6 +65,16 @@ def matrix_from_rpy(rpy: Sequence[float]) -> np.ndarray:
     )
 
 
+def levelling(m: np.ndarray) -> np.ndarray:
+    """The smallest rotation that turns the up axis of the frame ``m`` back to the world's vertical."""
+    up = np.asarray(m, float)[:, 2]
+    axis = np.cross(up, (0.0, 0.0, 1.0))
+    s = float(np.linalg.norm(axis))
+    if s < 1e-9:
+        return np.eye(3)
+    return rot_axis(axis / s, math.atan2(s, float(up[2])))
+
+
 def matrix_of(pose: "object") -> np.ndarray:
     """The rotation of a perceived pose (``Pose6D``): from its quaternion when it has one, else its rpy."""
     q = getattr(pose, "quat", None)

@@ -16,7 +16,7 @@ from typing import Sequence
 import numpy as np
 
 from stamp.planner.motion.context import Ctx
-from stamp.planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_axis, rot_z, side_grasp, wrap_angle, yaw_of
+from stamp.planner.motion.geometry import levelling, matrix_from_quat, matrix_of, quat_from_matrix, rot_axis, rot_z, side_grasp, wrap_angle, yaw_of
 from stamp.planner.motion.message import HELD_OFF_CENTRE, BehaviorMessage, Pose6D, free_handle
 from stamp.planner.motion.ompl_backend import PlanOptions
 from stamp.planner.motion.results import GOAL_COLLISION, NO_IK, NO_PATH, NOT_HELD, MotionResult, Recorder, Step
@@ -91,10 +91,14 @@ def offer_poses(msg: BehaviorMessage, ctx: Ctx, hand: str, baseline: bool = Fals
         return f"{obj.name} has no {msg.target_affordance} affordance"
     rel = np.asarray(tp) - obj_c  # tool offset from the object's frame (rotates with the object)
     free = free_handle(obj, tp)
+    on = riders(msg, held)
     # an object with no part that holds anything, and nothing standing on it, need not stay the way up it was taken
-    rollable = not riders(msg, held) and not any(a.spills for a in obj.affordances)
+    rollable = not on and not any(a.spills for a in obj.affordances)
     if free is not None:  # held by one handle (a tray): the person takes the other, so that one goes to the hand
         rel = np.asarray(tp) - free
+    if on:  # what stands on it is offered level: the tilt the carry left (within its own bound) is taken out
+        fix = levelling(matrix_of(obj.pose))
+        m_tool, rel = fix @ m_tool, fix @ rel
     cands = []
     for point in points:
         if aff is not None:  # turn so the part faces the person; within 15 degrees (the social check allows 20)
