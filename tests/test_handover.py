@@ -231,3 +231,19 @@ def test_the_handle_still_faces_the_person_when_the_offer_is_planned_precisely()
     out = _trial(2, 5, str(Path(__file__).parent / "scenarios" / "case2_cup_handle.toml"), 1.0, None, None)
     assert out["success"], out["failure"]
     assert out["metrics"]["handle_angle_deg"] < 10.0
+
+
+def test_an_extended_hand_at_the_edge_of_reach_is_served_from_the_robots_side():
+    # case 4 as the wide bench runs it at seed 3: the person stands beside the table's corner and holds the
+    # hand out over the table, 0.6 m from the robot; the arm reaches the cup's place above the palm, but
+    # not 6 cm higher, where it used to come down from ("no IK solution", then no stance nearer and the
+    # other hand): the cup now comes in level from the robot's side to above the palm
+    from pathlib import Path
+
+    from stamp.planner.app.bench_cases import _trial
+
+    out = _trial(4, 3, str(Path(__file__).parent / "scenarios" / "case4_cup_extended_hand.toml"), 1.0, None, None, "wide")
+    assert out["success"], out["failure"]
+    assert out["retries"] == 0
+    assert out["metrics"]["distance_to_hand_m"] <= 0.05
+

@@ -230,10 +230,8 @@ def _transfer_to(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
     steps = [timed(ctx, names, lifted, slow=SLOW)]
     q_up = lifted[-1]
     into_hand = msg.goal_name == "person_hand"
-    if into_hand:  # plan to just above the hand, then lower the object onto the palm
-        cands = [(m, p + np.array([0.0, 0.0, HAND_APPROACH])) for m, p in cands]
     if msg.robot_group.startswith("dual"):
-        return _transfer_dual(msg, ctx, rec, hand, held, names, q_up, cands, steps)
+        return _transfer_dual(msg, ctx, rec, hand, held, names, q_up, _above(cands) if into_hand else cands, steps)
     got: tuple | str = NO_IK
     # an offer where the person's hand will reach out to (their raised arm cannot come nearer) with nothing
     # to turn to the person: every offer pose within a few mm first, else within IK's usual 1 cm (at the
@@ -241,33 +239,58 @@ def _transfer_to(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
     # order (the part's turn first); onto an extended hand the object is lowered anyway
     tols = (OFFER_TOL, None) if msg.goal_name == "person_reach" and not msg.target_affordance else (None,)
     alone = baseline or offer_in_reach(ctx, msg, hand)
-    for tol in tols:
-        for waist in (False, True):  # the arm alone first; the waist helps when the carried load left it bent
-            if not waist and not alone:
-                continue  # no offer pose the arm alone reaches (the look-ahead's quick test): the waist must help
-            names = arm_joints(hand, waist)
-            start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
-            valid = rec.watch(ctx.validity(names, held=[held]))
-            got = reach_goal(ctx, rec, hand, cands, valid, names, start, pos_tol=tol)
+    # into an extended hand: planned to just above it, then lowered onto the palm; where the arm does not
+    # reach above it (a hand held out at the edge of its reach), to just short of it on the robot's side,
+    # then brought in level
+    shoulder = np.asarray(ctx.shoulder(hand))
+    ways = [np.array([0.0, 0.0, HAND_APPROACH]), None] if into_hand else [np.zeros(3)]
+    for way in ways:
+        offs = [way if way is not None else _towards(shoulder, p) for _, p in cands]
+        near = [(m, p + o) for (m, p), o in zip(cands, offs)]
+        for tol in tols:
+            for waist in (False, True):  # the arm alone first; the waist helps when the carried load left it bent
+                if not waist and not alone:
+                    continue  # no offer pose the arm alone reaches (the look-ahead's quick test): the waist must help
+                names = arm_joints(hand, waist)
+                start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
+                valid = rec.watch(ctx.validity(names, held=[held]))
+                got = reach_goal(ctx, rec, hand, near, valid, names, start, pos_tol=tol)
+                if not isinstance(got, str):
+                    break
             if not isinstance(got, str):
                 break
-        if not isinstance(got, str):
+        if isinstance(got, str):
+            continue
+        if not into_hand:
+            steps.append(timed(ctx, names, got[1], slow=ARM_SPEED))
             break
-    if isinstance(got, str):
-        return rec.fail(got, subject=held, hand=hand)
-    steps.append(timed(ctx, names, got[1], slow=ARM_SPEED))
-    if into_hand:
         pose = ctx.tool_pose_at(hand, names, got[0])
-        low = ((pose[0][0], pose[0][1], pose[0][2] - HAND_APPROACH), pose[1])
-        down = cartesian_path(ctx, hand, names, got[0], pose, low, n=3)
+        off = way if way is not None else _towards(shoulder, np.asarray(pose[0]))
+        last = ((tuple(np.asarray(pose[0]) - off)), pose[1])
+        down = cartesian_path(ctx, hand, names, got[0], pose, last, n=3)
         touching = rec.watch(ctx.validity(names, held=[held], ignore=[msg.goal_object] if msg.goal_object else []))
         if down is None or not check_segments(touching, down):
-            return rec.fail(GOAL_COLLISION if down is not None else NO_IK, subject=held, hand=hand)
-        steps.append(timed(ctx, names, down, slow=SLOW))
+            got = GOAL_COLLISION if down is not None else NO_IK
+            continue
+        steps += [timed(ctx, names, got[1], slow=ARM_SPEED), timed(ctx, names, down, slow=SLOW)]
         got = (down[-1], got[1])
+        break
+    if isinstance(got, str):
+        return rec.fail(got, subject=held, hand=hand)
     steps.append(Step("handover", hand=hand))
     return rec.done(steps, goal=tuple(float(v) for v in ctx.tool_pose_at(hand, names, got[0])[0]), joints=names,
                     person=msg.goal_object)
+
+
+def _above(cands: Sequence[tuple[np.ndarray, np.ndarray]]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The offer poses raised to where the object is lowered onto the palm from."""
+    return [(m, p + np.array([0.0, 0.0, HAND_APPROACH])) for m, p in cands]
+
+
+def _towards(shoulder: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """The last level stretch into a held-out hand: ``HAND_APPROACH`` from ``p`` towards the robot's shoulder."""
+    d = np.append(np.asarray(shoulder[:2], float) - np.asarray(p[:2], float), 0.0)
+    return d / max(float(np.linalg.norm(d)), 1e-9) * HAND_APPROACH
 
 
 def _transfer_level(msg: BehaviorMessage, ctx: Ctx, rec: Recorder, hand: str, held: str, on: list[str], names: tuple[str, ...],
