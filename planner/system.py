@@ -129,7 +129,7 @@ class ExecOutcome:
 
 
 class Knowledge(Protocol):
-    def infer(self, percepts: Sequence[str]) -> Beliefs: ...
+    def infer(self, percepts: Sequence[str], feedback: Sequence[str] = ()) -> Beliefs: ...
     def bind(self, beliefs: Beliefs, plan: TaskPlanResult) -> Sequence[str]: ...
 
 
@@ -213,6 +213,7 @@ def failure_facts(attempt: int, stage: str, action: "PrimitiveAction", reason: s
 
 
 _NAME = re.compile(r"^[a-z][A-Za-z0-9_]*$")
+FEEDBACK_FOR_KNOWLEDGE = ("failed(", "motion_failure(", "failed_hand(", "blocked_by(")
 
 
 def motion_failure_facts(attempt: int, failure: Mapping[str, Any]) -> list[str]:
@@ -231,6 +232,12 @@ def motion_failure_facts(attempt: int, failure: Mapping[str, Any]) -> list[str]:
     if stance:
         out.append(f"failed_stance({attempt},{round(stance[0] * 1000)},{round(stance[1] * 1000)})")
     return out
+
+
+def _said(rec: "RunRecord") -> tuple[str, ...]:
+    """What failed so far in this command, for the knowledge rules that change their mind on it (an extended
+    hand found out of the robot's reach): the failures themselves, not the states recorded with them."""
+    return tuple(f for f in rec.feedback if f.startswith(FEEDBACK_FOR_KNOWLEDGE))
 
 
 def done_fact(attempt: int, order: int, action: "PrimitiveAction") -> str:
@@ -299,7 +306,7 @@ class SystemManager:
 
     def _infer(self, rec: RunRecord) -> Beliefs:
         percepts = self.robot.perceive()
-        beliefs = self.knowledge.infer(percepts)
+        beliefs = self.knowledge.infer(percepts, _said(rec))
         rec.timings["knowledge_reasoning"] += beliefs.seconds
         rec.calls["knowledge_reasoning"] += 1
         return beliefs
@@ -421,7 +428,7 @@ class SystemManager:
             changes = ", ".join(f"{k}={v}" for k, v in action.constraints)
             self._go(rec, TaskState.UPDATE_VALUES, t0, changes or "no constraints")
             self._go(rec, TaskState.CHECK_PRECONDITION, t0)
-            beliefs = self.knowledge.infer(percepts)
+            beliefs = self.knowledge.infer(percepts, _said(rec))
             rec.timings["knowledge_reasoning"] += beliefs.seconds
             rec.calls["knowledge_reasoning"] += 1
             now = set(beliefs.states)

@@ -50,6 +50,7 @@ class Inference:
     timings: dict[str, float] = field(default_factory=dict)
     warnings: tuple[str, ...] = ()  # e.g. a context fact no rule reads (a typo?)
     ignored: tuple[str, ...] = ()  # words of the command left out as fillers ("quickly")
+    feedback: tuple[str, ...] = ()  # what the executive said failed in this command (failed/4, motion_failure/3, ...)
 
     def to_dict(self) -> dict[str, object]:
         """The keys DESIGN.md gives for ``--json`` (reasoning part)."""
@@ -220,20 +221,24 @@ class KnowledgeManager:
         s.ground()
         return s.solve_or_raise(shown=shown)
 
-    def infer(self, command: str, scene: str, percepts: Iterable[str], context: Sequence[str] = ()) -> Inference:
+    def infer(self, command: str, scene: str, percepts: Iterable[str], context: Sequence[str] = (),
+              feedback: Sequence[str] = ()) -> Inference:
         """States, goal and social constraints for a command in a scene.
 
         :param command: the user's words ("Give me a cup")
         :param scene: a scene name (``kb/scenes/<scene>.ttl``)
         :param percepts: percept facts (rules/README.md vocabulary), strings
         :param context: situation facts a user states (``"respectful(obj_human)"``)
+        :param feedback: what failed earlier in this command (the executive's ``failed/4``,
+            ``motion_failure/3``, ... of rules/README.md): a social rule may change its mind on it
         :raises CommandError: the words are not understood
         :raises GoalError: nothing in the scene matches the request (the robot goes to Standby)
         """
         load = self._ensure_loaded(scene, words=True)
         t0 = time.perf_counter()
         understood = grammar.understand(self.lexicon, command)
-        inf, unmet = self._infer(command, understood.facts(), scene, percepts, context, t0, load, understood.ignored)
+        inf, unmet = self._infer(command, understood.facts(), scene, percepts, context, t0, load, understood.ignored,
+                                 tuple(feedback))
         if not inf.goal:
             raise GoalError(self._why_no_goal(inf, unmet))
         return inf
@@ -258,12 +263,12 @@ class KnowledgeManager:
         return time.perf_counter() - t
 
     def _infer(self, command: str, requests: list[str], scene: str, percepts: Iterable[str], context: Sequence[str],
-               t0: float, load: float, ignored: tuple[str, ...] = ()) -> tuple[Inference, list[str]]:
+               t0: float, load: float, ignored: tuple[str, ...] = (), feedback: tuple[str, ...] = ()) -> tuple[Inference, list[str]]:
         ctx = self.check_context(context)
         t1 = time.perf_counter()
         sk = self.scene(scene)
         plist = tuple(str(p).strip().rstrip(".") for p in percepts if str(p).strip())
-        s = self._session(sk, plist, [*requests, *ctx])
+        s = self._session(sk, plist, [*requests, *ctx, *feedback])
         t2 = time.perf_counter()
         s.ground()
         res = s.solve_or_raise()
@@ -280,7 +285,7 @@ class KnowledgeManager:
         inf = Inference(
             command, scene, tuple(ctx), tuple(requests), tuple(parts["states"]), tuple(parts["goal"]),
             tuple(parts["constraints"]), tuple(parts["suitable"]), tuple(parts["targets"]), plist,
-            sk.solver_facts, timings, tuple(self._unread(ctx)), ignored,
+            sk.solver_facts, timings, tuple(self._unread(ctx)), ignored, feedback,
         )
         self.last = inf
         return inf, parts["unmet"]
@@ -323,7 +328,7 @@ class KnowledgeManager:
             ``"occurs(hold_object(right_hand,obj_cup),1)"``)
         :returns: one :class:`BoundConstraint` per step and constraint that applies to it
         """
-        facts = [*inference.requests, *inference.context, *atoms.plan_facts(compound_plan)]
+        facts = [*inference.requests, *inference.context, *inference.feedback, *atoms.plan_facts(compound_plan)]
         res = self.solve(inference.scene, inference.percepts, facts)
         return atoms.bound_constraints(a for a in res.atoms() if a.startswith(atoms.BOUND + "("))
 

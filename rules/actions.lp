@@ -6,7 +6,7 @@
 % Outputs: schema/2 (Name, compound|primitive), param/3 (Name, Index, Type), plannable/1,
 %          behavior/2 (primitive Name, behavior module), fluent/2 (Name, Arity),
 %          action/2 (Instance, Name), pre/2, npre/2 (negative precondition), add/2, del/2,
-%          decompose/3 (Instance, Order, SubInstance), derived/2, derived/3, inherits/2, uses/2,
+%          decompose/3 (Instance, Order, SubInstance), derived/2, derived/3, inherits/2, shares/3, uses/2,
 %          observable/1 (fluent names perception can tell), about/2, anchor/1 (object relevance),
 %          hard/1, unsettled/1, drove/2 (what the failure feedback failed/4 means: "failure feedback").
 %
@@ -456,5 +456,9 @@ uses(A, H) :- pre(A, graspedBy(H, _)), hand(H).
 inherits(affordance, approach_arm).
 inherits(robot_group, approach_arm).     inherits(robot_group, transfer_object).
 inherits(goal_position, transfer_object).
+% ... and onto a sibling: shares(Key, N, M) -- a primitive of kind N takes Key from a primitive of kind M
+% within the same compound action (the base move of deliver_object stands for where its handover goes:
+% the person's extended hand, or where they reach)
+shares(goal_position, approach_base, transfer_object).
 inherits(target_object, approach_arm).   inherits(target_object, transfer_object).
 inherits(target_object, pour_object).

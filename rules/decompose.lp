@@ -11,7 +11,7 @@
 % the table needs no approach_base): the state is followed through the primitives of each step,
 % starting from the planned state before that step.
 
-#defined step/2.  #defined constraint/3.  #defined bound/3.  #defined bound/4.  #defined maybe/1.  #defined avoid_stance/3.
+#defined shares/3.  #defined step/2.  #defined constraint/3.  #defined bound/3.  #defined bound/4.  #defined maybe/1.  #defined avoid_stance/3.
 
 expand(A) :- step(_, A).
 maybe(F) :- initially(F).
@@ -45,6 +45,8 @@ has(P, Key, V) :- node(P, 0, _, T), bound(T, Key, V).
 has(P, Key, V) :- node(P, _, A, T), action(A, N), bound(T, N, Key, V).
 has(C, Key, V) :- has(P, Key, V), child(P, C), node(C, _, B, _), action(B, N), schema(N, compound).
 has(C, Key, V) :- has(P, Key, V), child(P, C), node(C, _, B, _), action(B, N), schema(N, primitive), inherits(Key, N).
+has(C, Key, V) :- shares(Key, N, M), child(P, C), node(C, _, B, _), action(B, N), child(P, D), node(D, _, E, _), action(E, M),
+                  has(D, Key, V).
 pcon(T, K, Key, V) :- leaf(P, B, T), order(P, K), has(P, Key, V), not skipped(T, K, B).
 % a base move to P stays off the stances where an arm motion at P found no way (actions.lp)
 pcon(T, K, avoid_stance, s(X, Y)) :- prim(T, K, B, N), B = approach_base(P), avoid_stance(P, X, Y).

@@ -5,7 +5,8 @@
 %          context facts a user may state: social_off (no social behaviour: the paper's
 %          baselines), respectful(P) (P is owed respect: an elder, a guest), formal_serving,
 %          extendedHand(P, Side); plan/3 (plan(Step, Action, Object): the planned compound
-%          actions and the objects they take, given when binding constraints to a plan).
+%          actions and the objects they take, given when binding constraints to a plan); what
+%          failed earlier in the command (failed/4, motion_failure/3).
 % Outputs: constraint/3 (constraint(Action, Key, Value)), suitable/2 (suitable(Drink, Cup)),
 %          goal/1 (formal serving adds belowOf(Tray, O)), concerns/4 (which object a constraint
 %          is about), bound/4 (bound(Step, Action, Key, Value) for a given plan).
@@ -15,6 +16,7 @@
 % they hold out a hand) -- never from a case number.
 
 #defined social_off/0. #defined respectful/1. #defined formal_serving/0. #defined plan/3.
+#defined failed/4. #defined motion_failure/3.
 #defined isa/2. #defined handover_role/2. #defined used_for/2. #defined suits/2. #defined affordance/3.
 
 social :- not social_off.
@@ -57,8 +59,13 @@ concerns(transfer_object, affordance, K, O) :- affordance_handover(_, O), offer_
 % Respect: a person owed respect (an elder, a guest) receives with both of the robot's hands.
 constraint(transfer_object, robot_group, dual_arm) :- social, handover(P, _), respectful(P).
 
-% Intention: a person who holds out a hand receives into that hand.
-constraint(transfer_object, goal_position, person_hand) :- social, handover(P, _), handExtended(P, _).
+% Intention: a person who holds out a hand receives into that hand -- unless this command found the
+% hand out of the robot's reach: no stance from which to hand over there (across a table, say); then the
+% object is held out where the person can reach, as for a person who holds no hand out (they reach
+% further).  (failed/4 and motion_failure/3: the executive's record, rules/README.md)
+hand_out_of_reach(P) :- handExtended(P, _), failed(N, motion, approach_base(P), _), motion_failure(N, no_stance, _).
+constraint(transfer_object, goal_position, person_hand) :- social, handover(P, _), handExtended(P, _),
+                                                          not hand_out_of_reach(P).
 
 % Hot into a mug, cold into a glass: the cups here in which the knowledge base serves the drink
 % (suits/2 from stamp:servedIn); the nearest is the pour target.

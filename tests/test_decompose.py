@@ -56,6 +56,16 @@ def test_wrap_on_hold_object_passes_to_approach_arm_only() -> None:
     assert got["transfer_object"] == (("affordance", "grasp"),)
 
 
+def test_the_base_move_of_a_delivery_stands_for_where_its_handover_goes() -> None:
+    # actions.lp's shares/3: the goal_position of deliver_object's transfer_object (an extended hand) is its
+    # approach_base's too, and no other base move's (the one to the fridge)
+    ps = prims("kitchen_fridge", ["constraint(transfer_object,goal_position,person_hand)"])
+    got = {(p.name, p.args): p.constraints for p in ps}
+    assert got[("approach_base", ("obj_human",))] == (("goal_position", "person_hand"),)
+    assert got[("transfer_object", ("right_hand", "obj_milk", "obj_human"))] == (("goal_position", "person_hand"),)
+    assert all(c == () for (n, a), c in got.items() if n == "approach_base" and a != ("obj_human",))
+
+
 def test_constraints_flow_through_nested_compounds() -> None:
     ps = prims("kitchen_fridge", ["bound(2,takeout_object,affordance,wrap)"])
     arm = [p for p in ps if p.name == "approach_arm" and "obj_milk" in p.args][0]

@@ -247,3 +247,16 @@ def test_an_extended_hand_at_the_edge_of_reach_is_served_from_the_robots_side():
     assert out["retries"] == 0
     assert out["metrics"]["distance_to_hand_m"] <= 0.05
 
+
+def test_an_extended_hand_out_of_reach_from_every_stance_gets_the_cup_held_out_where_the_person_reaches():
+    # case 4 as the wide bench runs it at seed 5: no stance lets the arm reach the hand held out over the
+    # table; social.lp then drops the into-the-hand delivery (hand_out_of_reach/1), the base stands for
+    # where the person reaches, and the person takes the cup there (one retry) -- it used to try the
+    # other hand on the cup the first one held, and give up
+    from pathlib import Path
+
+    from stamp.planner.app.bench_cases import _trial
+
+    out = _trial(4, 5, str(Path(__file__).parent / "scenarios" / "case4_cup_extended_hand.toml"), 1.0, None, None, "wide")
+    assert out["success"], out["failure"]
+    assert out["retries"] == 1

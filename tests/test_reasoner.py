@@ -121,6 +121,24 @@ def test_extended_hand_seen_in_percepts(km: KnowledgeManager) -> None:
     assert inf.constraints == ("constraint(transfer_object,goal_position,person_hand)",)
 
 
+def test_an_extended_hand_found_out_of_reach_gets_the_object_held_out_instead(km: KnowledgeManager) -> None:
+    # the executive found no stance from which to hand over into the held-out hand (across the table): the
+    # rules drop the into-the-hand delivery for this command, and the object is offered where the person
+    # can reach; a failure of another kind, or at another place, changes nothing
+    p = [f for f in percepts("cup_table") if not f.startswith("person_hand(obj_human,right")]
+    p.append("person_hand(obj_human,right,480,-350,1250)")
+    into = "constraint(transfer_object,goal_position,person_hand)"
+    failed = "failed(1,motion,approach_base(obj_human),deliver_object(right_hand,obj_cup,obj_human))"
+    out = km.infer("Give me a cup", "cup_table", p, feedback=[failed, "motion_failure(1,no_stance,obj_cup)"])
+    assert into not in out.constraints and "handExtended(obj_human,right)" in out.states
+    assert out.context == ()  # what failed is no situation the user stated
+    plan = ["deliver_object(right_hand,obj_cup,obj_human)"]
+    assert not any("goal_position" in str(b) for b in km.constraints_for_plan(out, plan))
+    assert into in km.infer("Give me a cup", "cup_table", p, feedback=[failed, "motion_failure(1,blocked,obj_cup)"]).constraints
+    other = "failed(1,motion,approach_base(obj_table),hold_object(right_hand,obj_cup,obj_table))"
+    assert into in km.infer("Give me a cup", "cup_table", p, feedback=[other, "motion_failure(1,no_stance,obj_cup)"]).constraints
+
+
 def test_perception_wins_over_a_stated_hand(km: KnowledgeManager) -> None:
     # Said to be held out, seen hanging down (the person withdrew it): no extended-hand delivery.
     inf = km.infer("Give me a cup", "cup_table", percepts("cup_table"), ["extendedHand(obj_human,right)"])

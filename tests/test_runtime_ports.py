@@ -19,7 +19,7 @@ class CountingKM:
     def __init__(self) -> None:
         self.calls = 0
 
-    def infer(self, command, scene, percepts, context):
+    def infer(self, command, scene, percepts, context, feedback=()):
         self.calls += 1
         return SimpleNamespace(states=tuple(sorted(percepts)), goal=("g",), constraints=(),
                                timings={"knowledge_reasoning": 0.005})

@@ -31,7 +31,7 @@ class FakeKnowledge:
     def __init__(self, world: FakeWorld, goal: Sequence[str] = ("graspedBy(obj_human,obj_cup)",), fail: bool = False):
         self.world, self.goal, self.fail = world, tuple(goal), fail
 
-    def infer(self, percepts: Sequence[str]) -> Beliefs:
+    def infer(self, percepts: Sequence[str], feedback: Sequence[str] = ()) -> Beliefs:
         if self.fail:
             raise StampError("nothing in the scene is a 'unicorn'")
         return Beliefs(tuple(sorted(percepts)), self.goal, ("constraint(hold_object,affordance,wrap)",), 0.001)

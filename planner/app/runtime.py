@@ -115,15 +115,15 @@ class KnowledgePort:
         self.km, self.command, self.scene, self.context = km, command, scene, list(context)
         self._last: tuple[frozenset[str], Any] | None = None
 
-    def infer(self, percepts: Sequence[str]) -> Beliefs:
+    def infer(self, percepts: Sequence[str], feedback: Sequence[str] = ()) -> Beliefs:
         # The machine infers after an action (CheckEffect) and again before the next one
         # (CheckPrecondition); when perception reads the same world, the answer is the same.
         t0 = time.perf_counter()
-        key = frozenset(percepts)
+        key = frozenset((*percepts, *feedback))
         if self._last is not None and self._last[0] == key:
             inf = self._last[1]
             return Beliefs(inf.states, inf.goal, inf.constraints, time.perf_counter() - t0, inf)
-        inf = self.km.infer(self.command, self.scene, percepts, self.context)
+        inf = self.km.infer(self.command, self.scene, percepts, self.context, feedback)
         self._last = (key, inf)
         return Beliefs(inf.states, inf.goal, inf.constraints, inf.timings.get("knowledge_reasoning", 0.0), inf)
 

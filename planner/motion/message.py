@@ -219,11 +219,6 @@ def build_message(
         goal_name, goal = goal_name or destination.name, destination.pose  # carry it to that one
         goal_object = destination.name
     group = "base" if base_move else _group_for(hand, dual)
-    if base_move and target is not None and goal_name != "person_hand" and target.name in world_view.extended:
-        # driving to a person who holds a hand out: the handover happens at that hand (perceived)
-        side = world_view.extended[target.name]
-        if side in world_view.person_hands.get(target.name, {}):
-            goal_name, goal = "person_hand", Pose6D(tuple(world_view.person_hands[target.name][side]))  # type: ignore[arg-type]
     if base_move and target is not None and goal_name != "person_hand":
         reach = tuple(tuple(p) for _, p in sorted(world_view.person_reach.get(target.name, {}).items()))  # type: ignore[misc]
     current = world_view.tools.get(hand or "") if group != "base" else Pose6D((world_view.base[0], world_view.base[1], 0.0), (0.0, 0.0, world_view.base[2]))
