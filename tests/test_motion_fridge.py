@@ -235,7 +235,7 @@ def test_the_juice_is_set_aside_from_where_the_milk_is_out_of_reach_then_the_bas
     assert out["retries"] <= 2
 
 
-@pytest.mark.parametrize("case,seed", [(7, 19), (8, 35), (8, 22)])
+@pytest.mark.parametrize("case,seed", [(7, 19), (8, 35), (8, 22), (8, 8)])
 def test_handovers_the_bench_found_failing(case, seed):
     # the cases as the bench runs them (randomized poses, the default spread):
     # - case 7 seed 19: the carton was offered with its bottom 7.4 cm over the person's palm, which the
@@ -245,7 +245,10 @@ def test_handovers_the_bench_found_failing(case, seed):
     #   but no level way led there ("no path within the time limit"); the look-ahead now asks for one;
     # - case 8 seed 22: the tray taken from above was drawn in before the drive tilted 3.03 degrees (the
     #   draw-in allowed 6), and every offer kept that tilt, past the handover's 3: "no stance from which
-    #   transfer_object is feasible", four times
+    #   transfer_object is feasible", four times;
+    # - case 8 seed 8: drawn in level, the tray was offered where the hand's way back along its approach
+    #   had no IK; the way home dragged the handle along, both fingers still on it ("effect not observed:
+    #   graspedBy(right_hand,obj_tray)", one retry); it now backs off half as far along the approach
     from pathlib import Path
 
     from stamp.planner.app.bench_cases import _trial

@@ -332,8 +332,11 @@ def _transfer_level(msg: BehaviorMessage, ctx: Ctx, rec: Recorder, hand: str, he
                 home[2] = 0.0
                 home /= max(float(np.linalg.norm(home)), 1e-9)
                 back = None
-                for d in (-matrix_from_quat(end[1])[:, 2], home, home + np.array([0.0, 0.0, 1.0])):
-                    away = (tuple(np.asarray(end[0]) + d / np.linalg.norm(d) * WITHDRAW_M), end[1])
+                axis = -matrix_from_quat(end[1])[:, 2]  # back along the approach (half as far at the edge of reach), rising; home
+                up = np.array([0.0, 0.0, 1.0])
+                for d, dist in ((axis, WITHDRAW_M), (axis, WITHDRAW_M / 2), (axis + up, WITHDRAW_M), (home, WITHDRAW_M),
+                                (home + up, WITHDRAW_M)):
+                    away = (tuple(np.asarray(end[0]) + d / np.linalg.norm(d) * dist), end[1])
                     back = cartesian_path(ctx, hand, jn, tuple(path[-1]), end, away, n=4, use_waist=waist)
                     if back is not None:
                         break
