@@ -231,7 +231,8 @@ def _transfer_to(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
     q_up = lifted[-1]
     into_hand = msg.goal_name == "person_hand"
     if msg.robot_group.startswith("dual"):
-        return _transfer_dual(msg, ctx, rec, hand, held, names, q_up, _above(cands) if into_hand else cands, steps)
+        return _transfer_dual(msg, ctx, rec, hand, held, names, q_up,
+                              [(m, p + _above(p)) for m, p in cands] if into_hand else cands, steps)
     got: tuple | str = NO_IK
     # an offer where the person's hand will reach out to (their raised arm cannot come nearer) with nothing
     # to turn to the person: every offer pose within a few mm first, else within IK's usual 1 cm (at the
@@ -243,10 +244,9 @@ def _transfer_to(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
     # reach above it (a hand held out at the edge of its reach), to just short of it on the robot's side,
     # then brought in level
     shoulder = np.asarray(ctx.shoulder(hand))
-    ways = [np.array([0.0, 0.0, HAND_APPROACH]), None] if into_hand else [np.zeros(3)]
+    ways = [_above, lambda p: _towards(shoulder, p)] if into_hand else [lambda p: np.zeros(3)]  # offset from an offer point
     for way in ways:
-        offs = [way if way is not None else _towards(shoulder, p) for _, p in cands]
-        near = [(m, p + o) for (m, p), o in zip(cands, offs)]
+        near = [(m, p + way(p)) for m, p in cands]
         for tol in tols:
             for waist in (False, True):  # the arm alone first; the waist helps when the carried load left it bent
                 if not waist and not alone:
@@ -265,8 +265,7 @@ def _transfer_to(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
             steps.append(timed(ctx, names, got[1], slow=ARM_SPEED))
             break
         pose = ctx.tool_pose_at(hand, names, got[0])
-        off = way if way is not None else _towards(shoulder, np.asarray(pose[0]))
-        last = ((tuple(np.asarray(pose[0]) - off)), pose[1])
+        last = (tuple(np.asarray(pose[0]) - way(np.asarray(pose[0]))), pose[1])
         down = cartesian_path(ctx, hand, names, got[0], pose, last, n=3)
         touching = rec.watch(ctx.validity(names, held=[held], ignore=[msg.goal_object] if msg.goal_object else []))
         if down is None or not check_segments(touching, down):
@@ -282,9 +281,9 @@ def _transfer_to(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
                     person=msg.goal_object)
 
 
-def _above(cands: Sequence[tuple[np.ndarray, np.ndarray]]) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The offer poses raised to where the object is lowered onto the palm from."""
-    return [(m, p + np.array([0.0, 0.0, HAND_APPROACH])) for m, p in cands]
+def _above(p: np.ndarray) -> np.ndarray:
+    """Where the object is lowered onto a held-out palm from: ``HAND_APPROACH`` above the offer point ``p``."""
+    return np.array([0.0, 0.0, HAND_APPROACH])
 
 
 def _towards(shoulder: np.ndarray, p: np.ndarray) -> np.ndarray:
