@@ -27,6 +27,7 @@
 #const touch_mm = 30.         % an object this close above a support stands on it
 #const person_grasp_mm = 120. % an object this close to a person's hand is held by the person
 #const grip_margin_mm = 70.   % ... or the hand this close to the object's bounds (a 45 mm palm under it, a little gap)
+#const let_go_mm = 120.       % ... or, once no gripper and no support carries the object, this close to its bounds
 #const side_mm = 60.          % an object this much nearer one shoulder (across the robot) is on that hand's side
 
 robot_hand(H) :- isa(H, robot_hand).
@@ -49,6 +50,14 @@ graspedBy(P, O) :- person_hand(P, _, HX, HY, HZ), aabb(O, X0, Y0, Z0, X1, Y1, Z1
                    HY <= Y1 + grip_margin_mm, Z0 - grip_margin_mm <= HZ, HZ <= Z1 + grip_margin_mm.
 graspedBy(P, O) :- person_hand(P, _, HX, HY, HZ), centre(O, X, Y, Z), portable_thing(O), not aabb(O, _, _, _, _, _, _),
                    (X-HX)**2 + (Y-HY)**2 + (Z-HZ)**2 <= person_grasp_mm**2.
+% An object that no gripper holds and that stands on nothing stays up only in a hand: the person
+% holds it when a hand is near its bounds (a palm under a cup whose handle rests on the forearm;
+% an open finger may still touch it).
+graspedBy(P, O) :- person_hand(P, _, HX, HY, HZ), aabb(O, X0, Y0, Z0, X1, Y1, Z1), portable_thing(O),
+                   not gripped(O), not rests_on(O, _),
+                   X0 - let_go_mm <= HX, HX <= X1 + let_go_mm, Y0 - let_go_mm <= HY,
+                   HY <= Y1 + let_go_mm, Z0 - let_go_mm <= HZ, HZ <= Z1 + let_go_mm.
+gripped(O) :- robot_hand(H), contact(H, f1, O), contact(H, f2, O).
 portable_thing(O) :- thing(O), not isa(O, furniture), not on_furniture(O).
 on_furniture(O) :- on(O, S), isa(S, furniture).
 % Holding a tray holds what stands on it (formal serving hands over the tray with the milk).

@@ -272,6 +272,27 @@ def test_person_holds_what_is_in_hand(km: KnowledgeManager) -> None:
     assert not any(x.startswith("graspedBy(obj_human") for x in km.infer_states("cup_table", near).states)
 
 
+def test_an_object_let_go_is_held_by_the_hand_under_it(km: KnowledgeManager) -> None:
+    # Handed over at the height of the person's shoulder, the cup's handle rests on the raised forearm
+    # and the palm stays 80 mm under the cup's bounds: no gripper holds it and it stands on nothing,
+    # so the hand under it holds it.
+    lifted = [f for f in percepts("cup_table") if not f.startswith(("pose(obj_cup", "rpose(obj_cup", "aabb(obj_cup", "abox(obj_cup"))]
+    lifted += ["pose(obj_cup,620,-440,1070,0,0,-9000)", "rpose(obj_cup,620,-440,1070,-9000)", "aabb(obj_cup,580,-510,1070,660,-400,1170)"]
+    palm = ["person_hand(obj_human,right,640,-450,990)"]
+
+    def held(extra: list[str]) -> bool:
+        return "graspedBy(obj_human,obj_cup)" in km.infer_states("cup_table", lifted + extra).states
+
+    assert held(palm)
+    assert held(palm + ["contact(right_hand,f2,obj_cup)"])  # one open finger still touching it carries nothing
+    # ... but while both fingers still hold it, the robot carries it and that hand is not yet holding it
+    assert not held(palm + ["contact(right_hand,f1,obj_cup)", "contact(right_hand,f2,obj_cup)"])
+    assert not held(["person_hand(obj_human,right,640,-450,940)"])  # a palm 130 mm under it holds nothing
+    # A cup standing on the table is not held by a hand 80 mm under its bounds' edge.
+    assert "graspedBy(obj_human,obj_cup)" not in km.infer_states(
+        "cup_table", percepts("cup_table") + ["person_hand(obj_human,right,480,-350,750)"]).states
+
+
 def test_a_carried_tray_is_not_in_the_carton_on_it(km: KnowledgeManager) -> None:
     # Carried a little tilted, the tray's bounds reach up to the carton's bottom and the tray's
     # centre falls within the carton's bounds: the carton still stands on the tray, and nothing is
