@@ -43,8 +43,30 @@ def rule_file(name: str, rules: str | Path | None = None) -> Path:
 _PARSED: dict[tuple[str, float], list[ast.AST]] = {}
 
 
+def parsed_statements(path: Path) -> list[ast.AST] | None:
+    """The statements of one rule file, parsed once per process (by path and mtime); None if it does not parse.
+
+    Comments are left out (a fifth of the statements, each one a call into clingo for nothing).
+    Treat the list as read-only.
+    """
+    key = (str(path), path.stat().st_mtime if path.is_file() else -1.0)
+    if key not in _PARSED:
+        parsed: list[ast.AST] = []
+
+        def keep(stm: ast.AST) -> None:  # comments are statements of the syntax tree too: no use here
+            if stm.ast_type != ast.ASTType.Comment:
+                parsed.append(stm)
+
+        try:
+            ast.parse_files([str(path)], keep, logger=lambda _c, _m: None)
+        except RuntimeError:
+            return None
+        _PARSED[key] = parsed
+    return _PARSED[key]
+
+
 def session(files: Sequence[Path], args: Sequence[str] = ()) -> Session:
-    """A :class:`Session` over ``files``, parsing each file once per process (by path and mtime).
+    """A :class:`Session` over ``files``, parsing each file once per process (:func:`parsed_statements`).
 
     Parsing the library costs more than grounding a small problem; the syntax trees keep their
     file locations, so messages still read ``rules/actions.lp:LINE:COL``.  A file that does not
@@ -52,15 +74,10 @@ def session(files: Sequence[Path], args: Sequence[str] = ()) -> Session:
     """
     stms: list[ast.AST] = []
     for f in files:
-        key = (str(f), f.stat().st_mtime if f.is_file() else -1.0)
-        if key not in _PARSED:
-            parsed: list[ast.AST] = []
-            try:
-                ast.parse_files([str(f)], parsed.append, logger=lambda _c, _m: None)
-            except RuntimeError:
-                return Session(files, args)  # raises RuleError with file:line
-            _PARSED[key] = parsed
-        stms.extend(_PARSED[key])
+        parsed = parsed_statements(f)
+        if parsed is None:
+            return Session(files, args)  # raises RuleError with file:line
+        stms.extend(parsed)
     s = Session([], args)
     s.files = list(files)
     try:
