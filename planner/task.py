@@ -16,7 +16,7 @@ import resource
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import clingo
 
@@ -44,6 +44,47 @@ def _count(ctl: clingo.Control, name: str, arity: int) -> int:
 
 def _rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
+
+
+class _LiveSession:
+    """The grounding of the last plan this process made, kept for its DecodePlan (one use).
+
+    planning.lp instantiates the tree of every plannable instance, so decoding the plan just found
+    needs only decompose.lp's part ``decode`` grounded on top (:mod:`stamp.planner.decompose`),
+    not a session of its own that grounds the library again.  Only the last plan is kept (one
+    clingo Control), and only while ``actions.lp`` is the file it was grounded from.
+    """
+
+    def __init__(self) -> None:
+        self.plan: TaskPlan | None = None
+        self.session: Any = None
+        self.library: tuple[str, float] = ("", -1.0)
+
+    def keep(self, plan: TaskPlan, session: Any, library: Path) -> None:
+        self.plan, self.session, self.library = plan, session, _version(library)
+
+    def take(self, plan: TaskPlan, library: Path) -> Any:
+        """The session that planned ``plan`` (this very object) from ``library`` as it is now, or None."""
+        if self.plan is not plan:
+            return None
+        session, ok = self.session, self.library == _version(library)
+        self.plan, self.session = None, None  # used once (or stale): let the Control go
+        return session if ok else None
+
+
+def _version(path: Path) -> tuple[str, float]:
+    return (str(path), path.stat().st_mtime if path.is_file() else -1.0)
+
+
+_LIVE = _LiveSession()
+
+
+def planning_session(plan: TaskPlan, library: Path) -> Any:
+    """The live session in which ``plan`` was just planned (see :class:`_LiveSession`), taken once; else None.
+
+    :param library: the ``actions.lp`` the decoding is to use (a file edited since gives None)
+    """
+    return _LIVE.take(plan, library)
 
 
 class TaskPlanner:
@@ -141,6 +182,7 @@ class TaskPlanner:
                 plan = TaskPlan(
                     tuple(Step(i, Action.parse(a)) for i, a in steps), tuple(init), tuple(goal), tuple(facts)
                 )
+                _LIVE.keep(plan, session, files[0])
                 return PlanResult(PlanStatus.SOLVED, plan, (), self._done(stats, t_start))
         stats["may_retry"] = float(pruned)
         return self._limit(stats, t_start, f"no plan within the horizon limit of {lim.max_horizon} steps")

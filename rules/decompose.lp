@@ -10,11 +10,18 @@
 % A primitive whose effects already hold when its turn comes is skipped (the robot already at
 % the table needs no approach_base): the state is followed through the primitives of each step,
 % starting from the planned state before that step.
+% Parts  : base (the instances of the plan's steps, when the plan comes as facts), decode (the rest).
+%          The task planner's own grounding already holds the tree of every plannable instance
+%          (planning.lp): planner/decompose.py decodes a plan it has just made there, grounding
+%          only decode with step/2 and the constraints, instead of the library once more.
 
 #defined shares/3.  #defined step/2.  #defined constraint/3.  #defined bound/3.  #defined bound/4.  #defined maybe/1.  #defined avoid_stance/3.
 
+#program base.
 expand(A) :- step(_, A).
 maybe(F) :- initially(F).
+
+#program decode.
 
 % ---- the tree of each planned step; a position is T*100^3 + I1*100^2 + I2*100 + I3
 node(T * 1000000, 0, A, T) :- step(T, A).

@@ -7,6 +7,8 @@
 % Outputs: occurs/2 (action instance, step), goal_unreachable/1, relaxed_ok/1 (lower bound),
 %          avoid/1 (planned actions not to plan again), prune_on/0 (the object relevance pruning
 %          is in force).
+%          expand/1 (every plannable instance: actions.lp instantiates its decomposition too, so
+%          that DecodePlan decodes the plan in this grounding, decompose.lp's part decode).
 % Parts  : base (once), step(t) and check(t) for t = 1, 2, ...; #external query(t) asks for the
 %          goal at t (planner/task.py assigns it and releases it at the next horizon).
 %
@@ -20,6 +22,10 @@
 #defined failed/4.  #defined failed_when/2.  #defined hard/1.  #defined prefers/2.
 
 #program base.
+% the tree of every plannable instance (decompose/3 and its sub-actions' conditions and effects): a
+% few facts more here, and DecodePlan of the plan found needs no grounding of the library of its own
+expand(A) :- action(A, N), plannable(N).
+
 % ---- relaxed reachability (it also instantiates the library through maybe/1)
 maybe(F) :- initially(F).
 % (a chain over numbered preconditions, so that the grounder decides it: no search needed)
