@@ -7,8 +7,9 @@
 % Outputs: occurs/2 (action instance, step), goal_unreachable/1, relaxed_ok/1 (lower bound),
 %          avoid/1 (planned actions not to plan again), prune_on/0 (the object relevance pruning
 %          is in force).
-%          expand/1 (every plannable instance: actions.lp instantiates its decomposition too, so
-%          that DecodePlan decodes the plan in this grounding, decompose.lp's part decode).
+%          expand/1 (every plannable instance, with at most expand_upto movable things: actions.lp
+%          instantiates its decomposition too, so that DecodePlan decodes the plan in this
+%          grounding, decompose.lp's part decode).
 % Parts  : base (once), step(t) and check(t) for t = 1, 2, ...; #external query(t) asks for the
 %          goal at t (planner/task.py assigns it and releases it at the next horizon).
 %
@@ -22,9 +23,12 @@
 #defined failed/4.  #defined failed_when/2.  #defined hard/1.  #defined prefers/2.
 
 #program base.
-% the tree of every plannable instance (decompose/3 and its sub-actions' conditions and effects): a
-% few facts more here, and DecodePlan of the plan found needs no grounding of the library of its own
-expand(A) :- action(A, N), plannable(N).
+% the tree of every plannable instance (decompose/3 and its sub-actions' conditions and effects), so
+% that DecodePlan of the plan found needs no grounding of the library of its own: a few facts more in
+% a room with a few movable things; not with many (a reach checks every movable thing in front of its
+% object: the trees grow with their square), where DecodePlan grounds the library for the plan alone
+#const expand_upto = 8.
+expand(A) :- action(A, N), plannable(N), #count { X : graspable(X) } <= expand_upto.
 
 % ---- relaxed reachability (it also instantiates the library through maybe/1)
 maybe(F) :- initially(F).

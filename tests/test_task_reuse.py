@@ -12,6 +12,7 @@ import pytest
 from test_task import problem
 
 import stamp.planner.decompose as decompose_module
+from stamp.planner.app.kitchen_gen import kitchen
 from stamp.planner.decompose import decompose
 from stamp.planner.task import plan
 from stamp.planner.types import PlanStatus
@@ -90,8 +91,15 @@ def test_a_planning_encoding_that_expands_nothing_still_decodes_right(tmp_path: 
     rules = tmp_path / "rules"
     shutil.copytree(rules_dir(None), rules)
     text = (rules / "planning.lp").read_text()
-    assert "expand(A) :- action(A, N), plannable(N)." in text
-    (rules / "planning.lp").write_text(text.replace("expand(A) :- action(A, N), plannable(N).", ""))
+    assert "#const expand_upto = 8." in text
+    (rules / "planning.lp").write_text(text.replace("#const expand_upto = 8.", "#const expand_upto = 0."))
     init, goal, facts = problem("kitchen_fridge")
     r = plan(init, goal, facts, rules=rules)
     assert decompose(r.plan, CONSTRAINTS, rules) == decompose(copy_of(r.plan), CONSTRAINTS, rules)
+
+
+def test_a_room_with_many_movable_things_decodes_in_a_session_of_its_own() -> None:
+    p = kitchen(12, 2, seed=0)  # more movable things than planning.lp expands the trees for
+    r = plan(list(p.init), list(p.goal), list(p.facts))
+    assert r.plan is not None and r.plan.steps
+    assert decompose(r.plan, CONSTRAINTS) == decompose(copy_of(r.plan), CONSTRAINTS)
