@@ -11,9 +11,10 @@
 % the table needs no approach_base): the state is followed through the primitives of each step,
 % starting from the planned state before that step.
 % Parts  : base (the instances of the plan's steps, when the plan comes as facts), decode (the rest).
-%          The task planner's own grounding already holds the tree of every plannable instance
-%          (planning.lp): planner/decompose.py decodes a plan it has just made there, grounding
-%          only decode with step/2 and the constraints, instead of the library once more.
+%          In a room with few movable things the task planner's own grounding already holds the
+%          tree of every plannable instance (planning.lp's expand_upto): planner/decompose.py decodes
+%          a plan it has just made there, grounding only decode with step/2 and the constraints,
+%          instead of the library once more.
 
 #defined shares/3.  #defined step/2.  #defined constraint/3.  #defined bound/3.  #defined bound/4.  #defined maybe/1.  #defined avoid_stance/3.
 
