@@ -50,11 +50,11 @@ graspedBy(P, O) :- person_hand(P, _, HX, HY, HZ), aabb(O, X0, Y0, Z0, X1, Y1, Z1
                    HY <= Y1 + grip_margin_mm, Z0 - grip_margin_mm <= HZ, HZ <= Z1 + grip_margin_mm.
 graspedBy(P, O) :- person_hand(P, _, HX, HY, HZ), centre(O, X, Y, Z), portable_thing(O), not aabb(O, _, _, _, _, _, _),
                    (X-HX)**2 + (Y-HY)**2 + (Z-HZ)**2 <= person_grasp_mm**2.
-% An object that no gripper holds and that stands on nothing stays up only in a hand: the person
+% An object that no gripper holds, that stands on nothing and is in nothing stays up only in a hand: the person
 % holds it when a hand is near its bounds (a palm under a cup whose handle rests on the forearm;
 % an open finger may still touch it).
 graspedBy(P, O) :- person_hand(P, _, HX, HY, HZ), aabb(O, X0, Y0, Z0, X1, Y1, Z1), portable_thing(O),
-                   not gripped(O), not rests_on(O, _),
+                   not gripped(O), not rests_on(O, _), not in(O, _),
                    X0 - let_go_mm <= HX, HX <= X1 + let_go_mm, Y0 - let_go_mm <= HY,
                    HY <= Y1 + let_go_mm, Z0 - let_go_mm <= HZ, HZ <= Z1 + let_go_mm.
 gripped(O) :- robot_hand(H), contact(H, f1, O), contact(H, f2, O).

@@ -288,6 +288,11 @@ def test_an_object_let_go_is_held_by_the_hand_under_it(km: KnowledgeManager) -> 
     # ... but while both fingers still hold it, the robot carries it and that hand is not yet holding it
     assert not held(palm + ["contact(right_hand,f1,obj_cup)", "contact(right_hand,f2,obj_cup)"])
     assert not held(["person_hand(obj_human,right,640,-450,940)"])  # a palm 130 mm under it holds nothing
+    # What stands in a container (on a shelf of the open fridge) is not in a hand 100 mm under it.
+    shelf = [f for f in percepts("kitchen_fridge") if not f.startswith(("door(obj_fridge", "person_hand"))]
+    shelf += ["door(obj_fridge,9000)", "pose(obj_milk,2330,1130,850,0,0,0)", "aabb(obj_milk,2295,1095,850,2365,1165,1050)",
+              "person_hand(obj_human,right,2330,1130,750)"]
+    assert "graspedBy(obj_human,obj_milk)" not in km.infer_states("kitchen_fridge", shelf).states
     # A cup standing on the table is not held by a hand 80 mm under its bounds' edge.
     assert "graspedBy(obj_human,obj_cup)" not in km.infer_states(
         "cup_table", percepts("cup_table") + ["person_hand(obj_human,right,480,-350,750)"]).states
