@@ -12,6 +12,7 @@ travels with the task, so a worker on another machine reads the same files.
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import traceback
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
@@ -81,7 +82,9 @@ class LocalExecutor:
 
     def __init__(self, jobs: int) -> None:
         self.jobs = jobs
-        self._pool = ProcessPoolExecutor(max_workers=jobs)
+        # spawned, not forked: a worker shares nothing native with this process (a clingo session the task
+        # planner keeps, a PyBullet client), whose collection in a forked child may crash it
+        self._pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
         self._unfinished = False
 
     def describe(self) -> dict[str, Any]:
