@@ -43,13 +43,18 @@ def rule_file(name: str, rules: str | Path | None = None) -> Path:
 _PARSED: dict[tuple[str, float], list[ast.AST]] = {}
 
 
+def file_version(path: Path) -> tuple[str, float]:
+    """A rule file's version for the caches that read it once: its path and modification time."""
+    return (str(path), path.stat().st_mtime if path.is_file() else -1.0)
+
+
 def parsed_statements(path: Path) -> list[ast.AST] | None:
     """The statements of one rule file, parsed once per process (by path and mtime); None if it does not parse.
 
     Comments are left out (a fifth of the statements, each one a call into clingo for nothing).
     Treat the list as read-only.
     """
-    key = (str(path), path.stat().st_mtime if path.is_file() else -1.0)
+    key = file_version(path)
     if key not in _PARSED:
         parsed: list[ast.AST] = []
 
@@ -102,12 +107,12 @@ def predicate_names(files: Sequence[Path]) -> frozenset[str]:
     walk cost 0.2-0.4 s a process).  Function and constant names come along; they only let a few
     facts through that no rule reads, which changes nothing.
     """
-    key = tuple(f"{f}:{f.stat().st_mtime if f.is_file() else -1}" for f in files)
+    key = tuple(file_version(f) for f in files)
     if key not in _NAMES:
         session(files)  # fills the parse cache (or raises RuleError)
         found: set[str] = set()
         for f in files:
-            for stm in _PARSED.get((str(f), f.stat().st_mtime), []):
+            for stm in parsed_statements(f) or []:
                 found.update(_NAME.findall(_STRING.sub("", str(stm))))
         _NAMES[key] = frozenset(found)
     return _NAMES[key]
@@ -250,7 +255,7 @@ def declarations(rules: str | Path | None = None) -> tuple[dict[str, Schema], fr
     each answer through clingo's Python API cost ~3 ms a DecodePlan).  Treat the result as read-only.
     """
     path = rule_file(ACTIONS_FILE, rules)
-    key = (str(path), path.stat().st_mtime if path.is_file() else -1.0)
+    key = file_version(path)
     if key not in _DECLARED:
         s = Session([path], args=["--warn=none"])
         s.ground()

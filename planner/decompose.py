@@ -14,7 +14,7 @@ import clingo
 from clingo import ast
 
 from stamp.planner.actions import (
-    ACTIONS_FILE, DECOMPOSE_FILE, add_problem, declarations, parsed_statements, predicate_names, rule_file, session,
+    ACTIONS_FILE, DECOMPOSE_FILE, add_problem, declarations, file_version, parsed_statements, predicate_names, rule_file, session,
 )
 from stamp.planner.task import planning_session
 from stamp.reasoner.errors import RuleError
@@ -117,7 +117,7 @@ def _decode_part(path: Path) -> list[ast.AST] | None:
     parsed = parsed_statements(path)
     if parsed is None:
         return None
-    key = (str(path), path.stat().st_mtime if path.is_file() else -1.0)
+    key = file_version(path)
     if key not in _DECODE:
         if len(_DECODE) >= 8:
             _DECODE.pop(next(iter(_DECODE)))

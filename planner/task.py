@@ -20,7 +20,7 @@ from typing import Any, Sequence
 
 import clingo
 
-from stamp.planner.actions import ACTIONS_FILE, PLANNING_FILE, add_problem, rule_file, session as make_session
+from stamp.planner.actions import ACTIONS_FILE, PLANNING_FILE, add_problem, file_version, rule_file, session as make_session
 from stamp.planner.types import Action, PlanResult, PlanStatus, Step, TaskPlan
 
 
@@ -61,19 +61,15 @@ class _LiveSession:
         self.library: tuple[str, float] = ("", -1.0)
 
     def keep(self, plan: TaskPlan, session: Any, library: Path) -> None:
-        self.plan, self.session, self.library = plan, session, _version(library)
+        self.plan, self.session, self.library = plan, session, file_version(library)
 
     def take(self, plan: TaskPlan, library: Path) -> Any:
         """The session that planned ``plan`` (this very object) from ``library`` as it is now, or None."""
         if self.plan is not plan:
             return None
-        session, ok = self.session, self.library == _version(library)
+        session, ok = self.session, self.library == file_version(library)
         self.plan, self.session = None, None  # used once (or stale): let the Control go
         return session if ok else None
-
-
-def _version(path: Path) -> tuple[str, float]:
-    return (str(path), path.stat().st_mtime if path.is_file() else -1.0)
 
 
 _LIVE = _LiveSession()
