@@ -4,6 +4,7 @@ hand, set the juice aside in the open fridge, take the milk out, put a carried o
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import pytest
 
@@ -11,6 +12,8 @@ from stamp.planner.app.bench_motion import scene_spec
 from stamp.planner.motion.manager import BehaviorManager
 from stamp.planner.motion.floor import split_door
 from stamp.planner.motion.message import build_message
+from stamp.planner.motion.ompl_backend import PlanOptions
+from stamp.planner.motion.results import Recorder
 from stamp.planner.motion.transfer import offer_in_reach
 from stamp.sim.types import BASE_JOINTS
 from stamp.sim.perception import world_view
@@ -90,12 +93,45 @@ def test_a_relocation_place_keeps_the_blocked_grasp_free_only_where_the_arm_reac
     (mx, my, mz), _ = w.body_pose("obj_milk")
     here = Placement((mx - 0.1, my, mz), juice.pose.rpy[2], 0.0)  # right in front of the milk
     aside = Placement((mx - 0.1, my + 0.16, mz), juice.pose.rpy[2], 0.0)
-    frees = _frees(bm.ctx, msg, juice, milk, "right_hand")
+    rec = Recorder("RelocateObstacle", PlanOptions())
+    frees = _frees(bm.ctx, msg, juice, milk, "right_hand", rec)
     assert frees(here) == "obj_milk could not be grasped with obj_juice there"
     assert frees(aside) is None
     x, y, yaw = w.robot.base_pose()
     with bm.ctx.assume(BASE_JOINTS, (x - 1.0, y, yaw), {}):  # a metre back: the milk out of reach
-        assert _frees(bm.ctx, msg, juice, milk, "right_hand")(here) is None
+        assert _frees(bm.ctx, msg, juice, milk, "right_hand", rec)(here) is None
+
+
+def test_a_relocation_judges_the_plans_next_pick_of_what_it_frees_with_the_object_moved(fridge):
+    # the pick that follows a relocation (up to the next base move) is the plan's, by the hand the plan gives
+    # it; the relocated object is judged where the place puts it, in every message that names it
+    from stamp.planner.motion.place import next_pick, with_object
+    from stamp.planner.motion.skills import moved_object
+
+    w, bm = fridge
+    _open_fridge(w, bm, "right_hand")
+    view = world_view(w)
+    msg = build_message("relocate_obstacle", ["right_hand", "obj_juice", "obj_milk", "obj_fridge"], [], view)
+    pick = build_message("approach_arm", ["left_hand", "obj_milk", "obj_fridge"], [], view)
+    drive = build_message("approach_base", ["obj_human"], [], view)
+    close = build_message("close_hand", ["left_hand"], [], view)
+    assert next_pick(replace(msg, then=(drive, pick)), "obj_milk") is None  # picked after a drive: not from here
+    got = next_pick(replace(msg, then=(pick, close, drive)), "obj_milk")
+    assert got is not None and got.hand == "left_hand" and [m.action for m in got.then] == ["close_hand"]
+    juice = msg.target_object
+    assert juice is not None
+    x, y, z = juice.pose.xyz
+    turned = moved_object(juice, ((x, y + 0.16, z), (0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4))))
+    assert turned.pose.xyz == pytest.approx((x, y + 0.16, z))
+    for a, b in zip(juice.affordances, turned.affordances):  # each part moved with it, turned a quarter about z
+        d0 = [u - v for u, v in zip(a.pose.xyz, juice.pose.xyz)]
+        d1 = [u - v for u, v in zip(b.pose.xyz, turned.pose.xyz)]
+        assert d1 == pytest.approx([-d0[1], d0[0], d0[2]], abs=1e-4)  # (its yaw was not quite 0)
+    lo, hi = turned.box
+    assert all(l <= c <= h for l, c, h in zip(lo, turned.pose.xyz, hi))
+    seen = with_object(replace(got, then=(replace(close, destination=juice),)), turned)
+    assert seen.then[0].destination == turned
+    assert next(o for o in (*seen.static_objects, *seen.dynamic_objects) if o.name == "obj_juice") == turned
 
 
 def test_the_door_does_not_swing_into_what_stands_in_its_sweep(fridge):

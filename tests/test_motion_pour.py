@@ -166,3 +166,20 @@ def test_a_grasp_is_taken_only_where_the_pour_it_is_for_can_follow():
         assert res.ok, res.reason
     finally:
         w.close()
+
+
+@pytest.mark.parametrize("seed", [25, 44])
+def test_relocations_the_wide_bench_found_failing(seed):
+    # case 6 as the wide bench runs it (objects 8 cm and 30 degrees off, the person 15 cm):
+    # - seed 25: the glass was set aside where the left hand's grasp of the juice was free, but the plan took
+    #   the juice with the right hand, whose pour-ready grasps the glass then blocked (three retries, then gave
+    #   up); the place is now judged by the plan's own next pick, pour included, with the glass moved there;
+    # - seed 44: the right hand's grasp of the coffee it set aside was checked for the juice's pour that
+    #   the same hand does next ("no pour from this grasp"), twice; a grasp is checked for the pour of what it takes
+    from pathlib import Path
+
+    from stamp.planner.app.bench_cases import _trial
+
+    out = _trial(6, seed, str(Path(__file__).parent / "scenarios" / "case6_juice_glass.toml"), 1.0, None, None, "wide")
+    assert out["success"], out["failure"]
+    assert out["retries"] <= 2

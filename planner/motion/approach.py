@@ -166,7 +166,8 @@ def _pick_checks(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, obj: ObjectMsg, 
                 rec.reject(f"the lift meets {hit}")
                 return GOAL_COLLISION
             # the rest of the skill the grasp is for: a pour from here, a handover after the drive
-            pour = next((m for m in before_drive(msg) if m.behavior == "PourObject" and (m.hand or hand) == hand), None)
+            pour = next((m for m in before_drive(msg) if m.behavior == "PourObject" and (m.hand or hand) == hand
+                         and m.target_object is not None and m.target_object.name == obj.name), None)
             if pour is not None and not pour_feasible(replace(pour, held_object=obj.name), ctx, rec):
                 rec.reject("no pour from this grasp")
                 return NO_IK
@@ -252,6 +253,37 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
     if not reachable:
         kind, reason = UNREACHABLE, NO_IK
     return rec.fail(reason, kind, obj.name, hand, exclude=())
+
+
+def pick_feasible(ctx: Ctx, msg: BehaviorMessage, rec: Recorder, n: int = MAX_GRASPS) -> bool:
+    """Whether a grasp of ``msg``'s target among the first ``n`` passes the whole pick from where the base
+    stands -- a free pre-grasp, the way in, the lift with the object and the skill it is for (a pour
+    here) -- with no path planned: what a relocation asks of its place before it lets go there."""
+    obj, hand = msg.target_object, msg.hand or "left_hand"
+    if obj is None:
+        return True
+    parts = holdable_parts(obj, msg.target_affordance)
+    if not parts:
+        return True  # the pick will report what is missing
+    shoulder = np.asarray(ctx.shoulder(hand))
+    cands = _Candidates(grasps(parts, ctx.hand_geometry(hand), shoulder, floor_under(msg, obj), rec.opts.seed), False, rec.opts.seed)
+    for waist in (False, True):
+        names = arm_joints(hand, waist)
+        reach = ctx.reach(hand) + (WAIST_REACH_M if waist else 0.0)
+        strict = rec.watch(ctx.validity(names))
+        touch = rec.watch(ctx.validity(names, ignore=[obj.name]))
+        for g in cands.first(n):
+            if rec.over_budget():
+                return False
+            if float(np.linalg.norm(g.pose(PREGRASP_M)[0] - shoulder)) > reach or float(np.linalg.norm(g.pos - shoulder)) > reach:
+                continue
+            for q_pre in ik_solutions(ctx, hand, g.pose(PREGRASP_M), use_waist=waist, n=1):
+                with strict.preserved():
+                    if not strict(q_pre):
+                        continue
+                if not isinstance(_pick_checks(ctx, rec, msg, obj, hand, names, g, q_pre, strict, touch, waist), str):
+                    return True
+    return False
 
 
 def grasp_in_reach(ctx: Ctx, msg: BehaviorMessage, obj: ObjectMsg, hand: str, kind: str = "", n: int = 6,

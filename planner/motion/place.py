@@ -6,7 +6,8 @@ free: the carry above it, the straight way down, the hand's retreat once it lets
 is a pick (:func:`stamp.planner.motion.approach.approach_to_object`) times such a place, and the place
 must also end what the relocation is for: with the object there, the rules no longer infer the
 ``obstruct`` the action deletes (asked of the knowledge manager through the planning context) and
-the blocked object's own grasp is free.
+the blocked object's own grasp is free -- where the plan picks it next from here, its whole pick by
+the hand the plan gives it, with the skill the pick is for (a pour into the object just moved).
 """
 
 from __future__ import annotations
@@ -16,15 +17,16 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from stamp.planner.motion.approach import grasp_in_reach
+from stamp.planner.motion.approach import grasp_in_reach, pick_feasible
 from stamp.planner.motion.context import Ctx
+from stamp.planner.motion.followup import before_drive
 from stamp.planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_z
 from stamp.planner.motion.message import AffordanceMsg, BehaviorMessage, ObjectMsg
 from stamp.planner.motion.ompl_backend import PlanOptions
 from stamp.planner.motion.results import (BLOCKED, GOAL_COLLISION, NO_IK, NO_PLACE, NOT_HELD, MotionResult, Recorder, Step)
 from stamp.planner.motion.samplers import Placement, placements
 from stamp.planner.motion.skills import (ARM_SPEED, SLOW, SUPPORT_GAP_M, arm_joints, cartesian_path, centre,
-                                   check_segments, held_as_now, ik_solutions, lift_path, over_surface, plan_path, retreat, timed)
+                                   check_segments, held_as_now, ik_solutions, moved_object, lift_path, over_surface, plan_path, retreat, timed)
 from stamp.sim.types import WAIST_JOINTS
 
 ABOVE_M = 0.06  # the object comes down onto its place from this high
@@ -33,6 +35,9 @@ DROP_M = 0.01  # ... and is let go this high over it
 MAX_PLACES = 40  # places tried per joint group
 PLACE_BUDGET = 12000  # collision checks a put-down may spend
 FREE_GRASPS = 8  # grasps of the object a relocation frees that are tried before a place is accepted
+PICK_LOOK_BUDGET = 3000  # collision checks the look at the freed object's whole pick may spend per place
+PICK_LOOK_GRASPS = 12  # ... the grasps it tries per joint group
+PICK_LOOKS = 3  # places judged by that look; after as many failures the cheaper grasp check alone decides
 
 
 def surface_under(msg: BehaviorMessage, obj: ObjectMsg) -> tuple[AffordanceMsg, str] | None:
@@ -160,7 +165,8 @@ def put_down(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, obj: Obje
                             reason, kind = GOAL_COLLISION, BLOCKED
                             rec.reject("no IK for the hand's retreat" if back is None else f"the hand's retreat blocked ({free.last_hit})")
                             continue
-                why = frees(pl) if frees is not None else None
+                with ctx.assume(jn, (back or down)[-1], {}):  # judged with the hand backed off the place
+                    why = frees(pl) if frees is not None else None
                 if why is not None:
                     reason, kind = why, NO_PLACE
                     rec.reject("place leaves the blocked object's grasp blocked")
@@ -241,22 +247,57 @@ def _judge(ctx: Ctx, msg: BehaviorMessage, obj: ObjectMsg) -> Accept:
 OUT_OF_SCENE = ((0.0, 0.0, -50.0), (0.0, 0.0, 0.0, 1.0))  # where an object stands when judged as gone
 
 
-def _frees(ctx: Ctx, msg: BehaviorMessage, obj: ObjectMsg, blocked: ObjectMsg | None, hand: str) -> Accept:
+def _frees(ctx: Ctx, msg: BehaviorMessage, obj: ObjectMsg, blocked: ObjectMsg | None, hand: str, rec: Recorder) -> Accept:
     """What a relocation's place must leave free: the blocked object's own grasp -- where the arm reaches it
     from here at all with the object gone (else only what the place means says, the base stands elsewhere
-    for the grasp)."""
+    for the grasp). Where the plan picks it next from here, by the hand the plan gives it, the whole pick
+    and the skill it is for (a pour into the object moved) must pass with the object at the place."""
+    pick = next_pick(msg, blocked.name) if blocked is not None else None
+    taker = pick.hand if pick is not None and pick.hand else hand
     judged: list[bool] = []
+    looked: list[Placement] = []  # places the whole pick failed from
 
     def frees(pl: Placement) -> str | None:
         if blocked is None:
             return None
         if not judged:
-            judged.append(_grasp_free(ctx, msg, blocked, hand, {obj.name: OUT_OF_SCENE}))
-        if judged[0] and not _grasp_free(ctx, msg, blocked, hand, {obj.name: _object_pose(obj, pl)}):
+            judged.append(_grasp_free(ctx, msg, blocked, taker, {obj.name: OUT_OF_SCENE}))
+        if not judged[0]:
+            return None
+        pose = _object_pose(obj, pl)
+        if not _grasp_free(ctx, msg, blocked, taker, {obj.name: pose}):
             return f"{blocked.name} could not be grasped with {obj.name} there"
+        if pick is not None and len(looked) < PICK_LOOKS:
+            look = Recorder("pick look-ahead", rec.opts, budget=PICK_LOOK_BUDGET)
+            with ctx.moved({obj.name: pose}):
+                ok = pick_feasible(ctx, with_object(pick, moved_object(obj, pose)), look, PICK_LOOK_GRASPS)
+            rec.checks += look.spent()
+            if not ok:
+                looked.append(pl)
+                return f"{blocked.name} could not be picked for what follows with {obj.name} there"
         return None
 
     return frees
+
+
+def next_pick(msg: BehaviorMessage, name: str) -> BehaviorMessage | None:
+    """The plan's grasp of ``name`` from where the base stands (before the next base move), with what
+    follows it up to that move."""
+    ahead = before_drive(msg)
+    for k, m in enumerate(ahead):
+        if m.behavior == "ApproachToObject" and m.target_object is not None and m.target_object.name == name:
+            return replace(m, then=tuple(ahead[k + 1:]))
+    return None
+
+
+def with_object(m: BehaviorMessage, obj: ObjectMsg) -> BehaviorMessage:
+    """``m`` (and what follows it) with ``obj`` perceived as given wherever the message names it."""
+    def one(o: ObjectMsg | None) -> ObjectMsg | None:
+        return obj if o is not None and o.name == obj.name else o
+
+    return replace(m, target_object=one(m.target_object), destination=one(m.destination),
+                   static_objects=tuple(one(o) for o in m.static_objects), dynamic_objects=tuple(one(o) for o in m.dynamic_objects),
+                   then=tuple(with_object(n, obj) for n in m.then))
 
 
 def _grasp_free(ctx: Ctx, msg: BehaviorMessage, obj: ObjectMsg, hand: str, moved: dict[str, Any]) -> bool:
@@ -278,7 +319,7 @@ def relocate_obstacle(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baselin
     if under is None:
         return rec.fail(f"{obj.name} stands on no surface to set it down on", NO_PLACE, obj.name, hand)
     surface, owner = under
-    judge, frees = _judge(ctx, msg, obj), _frees(ctx, msg, obj, msg.destination, hand)
+    judge, frees = _judge(ctx, msg, obj), _frees(ctx, msg, obj, msg.destination, hand, rec)
     # the grasp is the object's own (no destination of its own), with the blocked object still in the scene
     behind = (msg.destination,) if msg.destination is not None else ()
     grasp = approach_to_object(replace(msg, destination=None, dynamic_objects=(*msg.dynamic_objects, *behind)), ctx, opts, baseline)

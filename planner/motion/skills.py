@@ -15,8 +15,8 @@ from typing import Any, Callable, Iterator, Sequence
 import numpy as np
 
 from stamp.planner.motion.context import Ctx
-from stamp.planner.motion.geometry import lerp, matrix_from_quat, slerp
-from stamp.planner.motion.message import BehaviorMessage, ObjectMsg
+from stamp.planner.motion.geometry import lerp, matrix_from_quat, matrix_of, quat_from_matrix, rpy_of, slerp
+from stamp.planner.motion.message import BehaviorMessage, ObjectMsg, Pose6D
 from stamp.planner.motion.ompl_backend import JointSpace, PathResult, plan_joints
 from stamp.planner.motion.results import Recorder, Step
 from stamp.planner.motion.timing import time_parameterize
@@ -165,8 +165,6 @@ def _stands_on(obj: ObjectMsg, a: Any) -> bool:
 
 def over_surface(a: Any, p: Sequence[float]) -> bool:
     """The point ``p`` lies over (or under) the affordance box ``a``, in the box's own frame."""
-    from stamp.planner.motion.geometry import matrix_of
-
     loc = matrix_of(a.pose).T @ (np.asarray(p) - np.asarray(a.pose.xyz))
     return abs(loc[0]) <= a.size[0] / 2 and abs(loc[1]) <= a.size[1] / 2
 
@@ -261,30 +259,44 @@ def lift_blocked(ctx: Ctx, rec: Recorder, names: Sequence[str], carried: Sequenc
 def held_as_now(ctx: Ctx, msg: BehaviorMessage, hand: str) -> ObjectMsg | None:
     """The held object of ``msg`` where the hand holds it now (the message saw it elsewhere: before a base
     move the look-ahead plans for): moved rigidly from the message's tool pose to the current one."""
-    from dataclasses import replace as _replace
-
-    from stamp.planner.motion.geometry import matrix_of, quat_from_matrix, rpy_of
-    from stamp.planner.motion.message import Pose6D
-
     obj = msg.target_object
     if obj is None or msg.current_position is None:
         return obj
     tool = ctx.tool_pose(hand)
     r_then, r_now = matrix_of(msg.current_position), matrix_from_quat(tool[1])
-    turn = r_now @ r_then.T
     off = r_then.T @ (np.asarray(obj.pose.xyz) - np.asarray(msg.current_position.xyz))
-    p = np.asarray(tool[0]) + r_now @ off
-    shift = p - np.asarray(obj.pose.xyz)
-    lo, hi = np.asarray(obj.box[0]) + shift, np.asarray(obj.box[1]) + shift  # (the bounds moved, not turned)
-    rot = turn @ matrix_of(obj.pose)
+    return moved_rigidly(obj, r_now @ r_then.T, np.asarray(tool[0]) + r_now @ off, turn_box=False)
+
+
+def moved_object(obj: ObjectMsg, pose: tuple) -> ObjectMsg:
+    """``obj`` as perceived once its frame stands at ``pose`` (position, quaternion; world): its affordance
+    boxes and bounds moved with it (what a place is judged with before the object is put there)."""
+    turn = matrix_from_quat(pose[1]) @ matrix_of(obj.pose).T
+    return moved_rigidly(obj, turn, np.asarray(pose[0], float), turn_box=True)
+
+
+def moved_rigidly(obj: ObjectMsg, turn: np.ndarray, p: np.ndarray, turn_box: bool) -> ObjectMsg:
+    """``obj`` turned by ``turn`` about its frame and its frame brought to ``p``; the bounds shifted (and,
+    ``turn_box``, the bounds of the turned box)."""
+    o = np.asarray(obj.pose.xyz, float)
+
+    def at(x: np.ndarray) -> np.ndarray:
+        return p + turn @ (x - o)
 
     def moved(pose: Pose6D) -> Pose6D:  # a point of the object, rigidly with it
-        q = np.asarray(tool[0]) + r_now @ (r_then.T @ (np.asarray(pose.xyz) - np.asarray(msg.current_position.xyz)))  # type: ignore[union-attr]
         r = turn @ matrix_of(pose)
-        return Pose6D(tuple(float(v) for v in q), rpy_of(r), quat_from_matrix(r))
+        return Pose6D(tuple(float(v) for v in at(np.asarray(pose.xyz))), rpy_of(r), quat_from_matrix(r))
 
-    affs = tuple(_replace(a, pose=moved(a.pose)) for a in obj.affordances)
-    return _replace(obj, pose=Pose6D(tuple(float(v) for v in p), rpy_of(rot), quat_from_matrix(rot)),
+    lo, hi = np.asarray(obj.box[0], float), np.asarray(obj.box[1], float)
+    if turn_box:
+        corners = np.array([at(np.array([x, y, z])) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        lo, hi = corners.min(axis=0), corners.max(axis=0)
+    else:  # (the bounds moved, not turned)
+        shift = p - o
+        lo, hi = lo + shift, hi + shift
+    rot = turn @ matrix_of(obj.pose)
+    affs = tuple(replace(a, pose=moved(a.pose)) for a in obj.affordances)
+    return replace(obj, pose=Pose6D(tuple(float(v) for v in p), rpy_of(rot), quat_from_matrix(rot)),
                     box=(tuple(float(v) for v in lo), tuple(float(v) for v in hi)), affordances=affs)
 
 
