@@ -165,8 +165,7 @@ def put_down(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, obj: Obje
                             reason, kind = GOAL_COLLISION, BLOCKED
                             rec.reject("no IK for the hand's retreat" if back is None else f"the hand's retreat blocked ({free.last_hit})")
                             continue
-                with ctx.assume(jn, (back or down)[-1], {}):  # judged with the hand backed off the place
-                    why = frees(pl) if frees is not None else None
+                why = frees(pl) if frees is not None else None
                 if why is not None:
                     reason, kind = why, NO_PLACE
                     rec.reject("place leaves the blocked object's grasp blocked")
