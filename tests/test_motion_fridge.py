@@ -118,6 +118,13 @@ def test_a_relocation_judges_the_plans_next_pick_of_what_it_frees_with_the_objec
     assert next_pick(replace(msg, then=(drive, pick)), "obj_milk") is None  # picked after a drive: not from here
     got = next_pick(replace(msg, then=(pick, close, drive)), "obj_milk")
     assert got is not None and got.hand == "left_hand" and [m.action for m in got.then] == ["close_hand"]
+    # the whole pick is looked at only for a pour of the object that follows from here
+    from stamp.planner.motion.place import pour_follows
+
+    pour = build_message("pour_object", ["left_hand", "obj_milk", "obj_juice", "obj_fridge"], [], view)
+    assert not pour_follows(got, "obj_milk")
+    assert pour_follows(replace(got, then=(close, pour)), "obj_milk")
+    assert not pour_follows(replace(got, then=(close, pour)), "obj_juice")
     juice = msg.target_object
     assert juice is not None
     x, y, z = juice.pose.xyz

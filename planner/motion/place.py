@@ -249,9 +249,13 @@ OUT_OF_SCENE = ((0.0, 0.0, -50.0), (0.0, 0.0, 0.0, 1.0))  # where an object stan
 def _frees(ctx: Ctx, msg: BehaviorMessage, obj: ObjectMsg, blocked: ObjectMsg | None, hand: str, rec: Recorder) -> Accept:
     """What a relocation's place must leave free: the blocked object's own grasp -- where the arm reaches it
     from here at all with the object gone (else only what the place means says, the base stands elsewhere
-    for the grasp). Where the plan picks it next from here, by the hand the plan gives it, the whole pick
-    and the skill it is for (a pour into the object moved) must pass with the object at the place."""
+    for the grasp). Where the plan picks it next from here for a pour that also follows from here, by the
+    hand the plan gives it, the whole pick with that pour must pass with the object at the place: the grasp
+    check cannot judge whether a grasp leaves the pour's tilt free. A pick that only carries the object away
+    is judged by the grasp check (the look would shift those places for nothing it can see)."""
     pick = next_pick(msg, blocked.name) if blocked is not None else None
+    if pick is not None and not pour_follows(pick, blocked.name):  # type: ignore[union-attr]
+        pick = None
     taker = pick.hand if pick is not None and pick.hand else hand
     judged: list[bool] = []
     looked: list[Placement] = []  # places the whole pick failed from
@@ -287,6 +291,11 @@ def next_pick(msg: BehaviorMessage, name: str) -> BehaviorMessage | None:
         if m.behavior == "ApproachToObject" and m.target_object is not None and m.target_object.name == name:
             return replace(m, then=tuple(ahead[k + 1:]))
     return None
+
+
+def pour_follows(pick: BehaviorMessage, name: str) -> bool:
+    """Whether the plan pours ``name`` after the pick ``pick`` (with what follows it up to the next base move)."""
+    return any(m.behavior == "PourObject" and m.target_object is not None and m.target_object.name == name for m in pick.then)
 
 
 def with_object(m: BehaviorMessage, obj: ObjectMsg) -> BehaviorMessage:
