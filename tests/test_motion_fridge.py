@@ -300,3 +300,44 @@ def test_handovers_the_bench_found_failing(case, seed):
     out = _trial(case, seed, str(Path(__file__).parent / "scenarios" / name), 1.0, None, None)
     assert out["success"], out["failure"]
     assert out["retries"] == 0
+
+
+def test_a_free_arm_going_home_with_the_waist_keeps_a_loaded_tray_level(fridge):
+    # case 8 wide seeds 13 and 15: the milk set on the tray with the waist bent, the other hand takes the
+    # tray, and the free arm's way home needs the waist; straightened with the tray's arm as it was, the
+    # waist tipped the tray by the bend (24-28 degrees, the milk would fall): the tray's arm now follows
+    # the waist, carrying the load with the body but level
+    import numpy as np
+
+    from stamp.planner.motion.base import _level_with_waist
+    from stamp.planner.motion.geometry import matrix_from_quat
+    from stamp.planner.motion.skills import arm_joints
+    from stamp.sim.types import WAIST_JOINTS
+
+    w, bm = fridge
+    ctx = bm.ctx
+    bent, names, left = (-0.5, 0.35), arm_joints("right_hand", True), arm_joints("left_hand")
+    load = {"obj_tray": "left_hand", "obj_milk": "left_hand"}
+    with ctx.assume(WAIST_JOINTS, bent, {}):
+        (px, py, pz), r0 = ctx.tool_pose("left_hand")
+        r0 = matrix_from_quat(r0)
+
+        def tilt(joints, q) -> float:  # of what the left hand holds, level now
+            m = matrix_from_quat(ctx.tool_pose_at("left_hand", joints, q)[1]) @ r0.T
+            return math.degrees(math.acos(max(-1.0, min(1.0, float(m[2, 2])))))
+
+        (tx, ty, tz), tq = w.body_pose("obj_tray")
+        (_, _, mz), mq = w.body_pose("obj_milk")
+        up = pz - 0.04 - tz  # the tray just under the hand and ahead of it, the milk standing on it
+        ahead = 0.2  # (the robot faces +x)
+        at = {"obj_tray": ((px + ahead, py, tz + up), tq), "obj_milk": ((px + ahead, py, mz + up), mq)}
+        with ctx.moved(at), ctx.assume(left, ctx.joint_positions(left), load):
+            start = ctx.joint_positions(names)
+            home = (*ctx.home(WAIST_JOINTS), *start[2:])
+            assert tilt(WAIST_JOINTS, home[:2]) > 15.0  # the arm as it was: the load tips with the waist
+            got = _level_with_waist(ctx, names, [start, home], [("left_hand", ["obj_tray", "obj_milk"])])
+            assert got is not None
+            joints, waypoints = got
+            assert joints == (*names, *left)
+            assert np.allclose(waypoints[-1][:2], ctx.home(WAIST_JOINTS))
+            assert max(tilt(joints, q) for q in waypoints) < 3.0

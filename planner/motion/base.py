@@ -8,7 +8,7 @@ from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
-from stamp.planner.motion.geometry import matrix_from_quat
+from stamp.planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_z
 from stamp.planner.motion.message import BehaviorMessage, free_handle
 from stamp.planner.motion.ompl_backend import PlanOptions
 from stamp.planner.motion.context import Ctx
@@ -35,7 +35,7 @@ STOWED = 0.15  # rad: an arm this near its home posture is left as it is
 MAX_FALLBACK = 3  # stances where only a movable thing is in the way, tried in turn (a narrow way to one)
 
 
-def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: str) -> list[Step] | None:
+def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: str, raised: bool = False) -> list[Step] | None:
     """Lift what the hand holds off its support and draw it in towards the shoulder, so that it
     leaves a shelf or a cabinet before the base drives (it would be dragged along otherwise)."""
 
@@ -43,15 +43,17 @@ def _carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: st
     q0 = ctx.joint_positions(names)
     on = riders(msg, held)
     with ctx.assume(names, q0, {o: hand for o in [held, *on]}):
-        return _carry_in_held(ctx, rec, msg, hand, [held, *on])
+        return _carry_in_held(ctx, rec, msg, hand, [held, *on], raised)
 
 
-def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, carried: list[str]) -> list[Step] | None:
+def _carry_in_held(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, carried: list[str],
+                   raised: bool = False) -> list[Step] | None:
 
     names = arm_joints(hand)
     orn = ctx.tool_pose(hand)[1]
     level = RIDER_TILT if len(carried) > 1 else None  # what rides on a tray stays on while the tray stays level
-    got = _carry_lift(ctx, rec, msg, hand, carried, level)
+    got = ([], ctx.joint_positions(WAIST_JOINTS), [ctx.joint_positions(names)], ctx.tool_pose(hand)[0]) if raised else \
+        _carry_lift(ctx, rec, msg, hand, carried, level)  # (``raised``: off its support already)
     if got is None:
         return None
     steps, w0, lifted, up = got
@@ -161,20 +163,27 @@ def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | No
     """Empty arms left out (on a door handle just let go, beside what they put down) back off and go
     home before the base drives; the arms that carry something draw it in (planned with the empty arms
     out of its way). An empty arm whose home the carried load occupies (the hand that set the milk on
-    the tray the other hand holds) backs off first and goes home once the load is drawn in."""
+    the tray the other hand holds) backs off first and goes home once the load is drawn in.
+
+    The waist carries both arms: where an empty arm needs it on its way home while the other hand holds
+    a load that something rides on, that load is lifted off its support first and kept level, moving
+    with the body, as the waist turns (a waist straightened under a tray taken with the waist bent would
+    tip what stands on it)."""
 
     steps: list[Step] = []
-    carrying, later = [], []
+    later: list[str] = []
+    raised: set[str] = set()  # hands whose loads are lifted already
+    carrying = [(h, held) for h in ARM_JOINTS if (held := ctx.held_by(h)) and any(o.name == held and not o.static for o in msg.dynamic_objects)]
+    level = [(h, [held, *on]) for h, held in carrying if (on := riders(msg, held))]  # loads kept level
     for hand in ARM_JOINTS:
-        held = ctx.held_by(hand)
-        if held and any(o.name == held and not o.static for o in msg.dynamic_objects):
-            carrying.append((hand, held))
-            continue
-        if held:
-            continue  # a door handle stays held
+        if ctx.held_by(hand):
+            continue  # it carries its load in below, or a door handle stays held
         if max(abs(a - b) for a, b in zip(ctx.joint_positions(arm_joints(hand)), ctx.home(arm_joints(hand)))) < STOWED:
             continue
-        home_steps = _free_arm_home(ctx, rec, hand)
+        home_steps = _free_arm_home(ctx, rec, hand, waist=not level)
+        if home_steps is None and level and not raised:
+            home_steps = _home_beside_level_loads(ctx, rec, msg, hand, level)
+            raised |= {h for h, _ in level} if home_steps is not None else set()
         if home_steps is None and any(ctx.held_by(h) for h in ARM_JOINTS):  # a load the other arm holds may stand there
             home_steps = _free_arm_home(ctx, rec, hand, home=False)  # out of the way for now
             later.append(hand)
@@ -186,7 +195,7 @@ def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | No
     end = stow_end(steps)
     with ctx.assume(tuple(end), tuple(end.values()), {}):
         for hand, held in carrying:
-            carry = _carry_in(ctx, rec, msg, hand, held)
+            carry = _carry_in(ctx, rec, msg, hand, held, raised=hand in raised)
             if carry is None:
                 return None
             steps += carry
@@ -201,34 +210,105 @@ def _stow_arms(ctx: Ctx, rec: Recorder, msg: BehaviorMessage) -> list[Step] | No
     return steps
 
 
-def _free_arm_home(ctx: Ctx, rec: Recorder, hand: str, home: bool = True) -> list[Step] | None:
+def _free_arm_home(ctx: Ctx, rec: Recorder, hand: str, home: bool = True, waist: bool = True,
+                   level: Sequence[tuple[str, list[str]]] = ()) -> list[Step] | None:
     """An empty arm backs off what it let go and goes home (``home`` False: only backs off to where it
-    is free), or None."""
+    is free; ``waist`` False: with the arm alone), or None. With ``level`` (a hand and the load it holds,
+    what rides on it included) the arm goes home with the waist only, those arms keeping their loads
+    level as the waist turns them (:func:`_level_with_waist`)."""
     pose = ctx.tool_pose(hand)
     axis = matrix_from_quat(pose[1])[:, 2]
     # out of the handle it let go: back along the approach axis (or level, or up), then home; an arm
     # wound near a joint limit by a door's arc may need the waist for the first straight centimetres
     moves = [axis * -0.10, axis * -0.15, np.array([-axis[0], -axis[1], 0.0]) * 0.1, np.array([0.0, 0.0, 0.06]), axis * -0.05, None]
-    for waist in (False, True):
-        names = arm_joints(hand, waist)
+    for use_waist in ((True,) if level else (False, True) if waist else (False,)):
+        names = arm_joints(hand, use_waist)
         q, goal = ctx.joint_positions(names), ctx.home(names)
         valid = ctx.validity(names)
         for dv in moves:
             back = [q] if dv is None else cartesian_path(ctx, hand, names, q, pose, (tuple(np.asarray(pose[0]) + dv), pose[1]),
-                                                         n=4, use_waist=waist)
+                                                         n=4, use_waist=use_waist)
             if back is None:
                 continue
             with valid.preserved():
                 if not valid(back[-1]):
                     continue
             if not home:
-                if dv is None or waist:
+                if dv is None or use_waist:
                     continue  # it must move off, with the arm alone (the carried load's arm plans with the waist)
                 return [timed(ctx, names, back, slow=0.5)]
             res = plan_path(ctx, rec, names, valid, back[-1], [goal])
-            if res.ok:
-                return [timed(ctx, names, back, slow=0.5), timed(ctx, names, res.path, slow=0.6)]
+            if not res.ok:
+                continue
+            if level:
+                whole = _level_with_waist(ctx, names, [*back, *res.path[1:]], level)
+                if whole is None:
+                    continue
+                return [timed(ctx, whole[0], whole[1], slow=0.5)]
+            return [timed(ctx, names, back, slow=0.5), timed(ctx, names, res.path, slow=0.6)]
     return None
+
+
+def _home_beside_level_loads(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str,
+                             level: Sequence[tuple[str, list[str]]]) -> list[Step] | None:
+    """An empty arm that needs the waist on its way home beside loads kept level: it backs off with the
+    arm alone, the loads are lifted off their supports, then it goes home with the waist while their arms
+    keep them level; the steps, or None."""
+    steps = _free_arm_home(ctx, rec, hand, home=False)
+    if steps is None:
+        return None
+    end = stow_end(steps)
+    with ctx.assume(tuple(end), tuple(end.values()), {}):
+        for h, carried in level:
+            with ctx.assume(arm_joints(h), ctx.joint_positions(arm_joints(h)), {o: h for o in carried}):
+                got = _carry_lift(ctx, rec, msg, h, carried, RIDER_TILT)
+            if got is None:
+                return None
+            steps += got[0]
+        end = stow_end(steps)
+        with ctx.assume(tuple(end), tuple(end.values()), {}):
+            home = _free_arm_home(ctx, rec, hand, level=level)
+    return None if home is None else steps + home
+
+
+FOLLOW_RAD = 0.05  # the waist and the free arm move at most this much between two waypoints the loads' arms follow
+
+
+def _level_with_waist(ctx: Ctx, names: Sequence[str], path: Sequence[Sequence[float]],
+                      level: Sequence[tuple[str, list[str]]]) -> tuple[tuple[str, ...], list[tuple[float, ...]]] | None:
+    """``path`` over ``names`` (the waist first) with the arms that hold ``level`` loads solved at each
+    waypoint to carry them along with the body (where the waist would take them) but level, turned only
+    about the vertical (within the draw-in's tilt bound): the joints and waypoints of the whole move,
+    checked with the loads held; None where those arms cannot follow or the move meets something."""
+    dense: list[tuple[float, ...]] = [tuple(path[0])]
+    for a, b in zip(path, path[1:]):
+        k = max(1, math.ceil(max(abs(x - y) for x, y in zip(a, b)) / FOLLOW_RAD))
+        dense += [tuple(x + (y - x) * j / k for x, y in zip(a, b)) for j in range(1, k + 1)]
+    holders = [(h, arm_joints(h), matrix_from_quat(ctx.tool_pose(h)[1])) for h, _ in level]
+    carried = {o: h for h, objs in level for o in objs}
+    seeds = {h: tuple(ctx.joint_positions(arm)) for h, arm, _ in holders}
+    tracked: list[tuple[float, ...]] = []
+    for q in dense:
+        row = list(q)
+        with ctx.assume(names, q, carried):
+            for h, arm, r0 in holders:
+                p, orn = ctx.tool_pose(h)  # where the waist takes the tool with the arm as it was
+                turn = matrix_from_quat(orn) @ r0.T
+                yaw = math.atan2(turn[1, 0], turn[0, 0])
+                want = quat_from_matrix(rot_z(yaw) @ r0)
+                qa = ctx.ik(h, p, want, seeds=[seeds[h]], quick=True, turn_tol=DRAW_TILT, pos_tol=0.01)
+                if qa is None or max(abs(x - y) for x, y in zip(qa, seeds[h])) > 4 * FOLLOW_RAD:
+                    return None
+                seeds[h] = tuple(qa)
+                row += qa
+        tracked.append(tuple(row))
+    joints = (*names, *(n for _, arm, _ in holders for n in arm))
+    h0 = level[0][0]
+    with ctx.assume(arm_joints(h0), ctx.joint_positions(arm_joints(h0)), carried):
+        valid = ctx.validity(joints, held=list(carried), max_tilt=RIDER_TILT)
+        if not check_segments(valid, tracked):
+            return None
+    return joints, tracked
 
 
 def _carried_rects(ctx: Ctx, msg: BehaviorMessage, stow: Sequence[Step]) -> list[tuple]:
