@@ -156,7 +156,14 @@ def test_a_grasp_is_taken_only_where_the_pour_it_is_for_can_follow():
         view = world_view(w)
         pour = build_message("pour_object", ["right_hand", "obj_juice", "obj_glass", "obj_table"], [("target_object", "obj_glass")], view)
         close = build_message("close_hand", ["right_hand"], [], view)
-        grasp = bm.plan(replace(build_message("approach_arm", ["right_hand", "obj_juice", "obj_table"], [], view), then=(close, pour)))
+        take = build_message("approach_arm", ["right_hand", "obj_juice", "obj_table"], [], view)
+        # a pour of something else by the same hand is no pour this grasp is for (case 6 wide seed 44 checked
+        # the grasp of the coffee set aside against the juice's pour that followed)
+        other = build_message("pour_object", ["right_hand", "obj_coffee", "obj_mug", "obj_table"], [("target_object", "obj_mug")], view)
+        first = bm.plan(replace(take, then=(close, other)))
+        assert first.ok, first.reason
+        assert first.details["rejected"].get("no pour from this grasp", 0) == 0
+        grasp = bm.plan(replace(take, then=(close, pour)))
         assert grasp.ok, grasp.reason
         assert grasp.details["rejected"].get("no pour from this grasp", 0) >= 1
         assert bm.execute(grasp).ok
@@ -168,14 +175,12 @@ def test_a_grasp_is_taken_only_where_the_pour_it_is_for_can_follow():
         w.close()
 
 
-@pytest.mark.parametrize("seed", [25, 44])
-def test_relocations_the_wide_bench_found_failing(seed):
-    # case 6 as the wide bench runs it (objects 8 cm and 30 degrees off, the person 15 cm):
-    # - seed 25: the glass was set aside where the left hand's grasp of the juice was free, but the plan took
-    #   the juice with the right hand, whose pour-ready grasps the glass then blocked (three retries, then gave
-    #   up); the place is now judged by the plan's own next pick, pour included, with the glass moved there;
-    # - seed 44: the right hand's grasp of the coffee it set aside was checked for the juice's pour that
-    #   the same hand does next ("no pour from this grasp"), twice; a grasp is checked for the pour of what it takes
+def test_a_relocation_the_wide_bench_found_failing():
+    # case 6 as the wide bench runs it at seed 25 (objects 8 cm and 30 degrees off, the person 15 cm): the
+    # glass was set aside where the left hand's grasp of the juice was free, but the plan took the juice with
+    # the right hand, whose pour-ready grasps the glass then blocked (three retries, then gave up); the place
+    # is now judged by the plan's own next pick, pour included, with the glass moved there
+    seed = 25
     from pathlib import Path
 
     from stamp.planner.app.bench_cases import _trial
