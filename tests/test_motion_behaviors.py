@@ -203,7 +203,7 @@ def test_a_load_carried_in_the_air_is_drawn_in_where_the_lift_has_no_room(cup_wo
     # (carried there by the drive before) stands on nothing, so a lift with no room above it (something
     # just over the cup: here the person's body, moved there) is no reason to refuse the drive -- but
     # the same thing over a cup still on the table is: it cannot be lifted off
-    from stamp.planner.motion.base import _carry_in
+    from stamp.planner.motion.carry import carry_in
     from stamp.planner.motion.results import Recorder
 
     w = cup_world
@@ -222,7 +222,7 @@ def test_a_load_carried_in_the_air_is_drawn_in_where_the_lift_has_no_room(cup_wo
 
     msg = build_message("approach_base", ["obj_human"], [], world_view(w))
     with ctx.moved(board_over_cup(msg)):
-        assert _carry_in(ctx, Recorder("MoveBase", bm.options), msg, "right_hand", "obj_cup") is None
+        assert carry_in(ctx, Recorder("MoveBase", bm.options), msg, "right_hand", "obj_cup") is None
     # lifted well clear of the table, in the air: the message sees it on nothing
     names = ("right_j1", "right_j2", "right_j3", "right_j4", "right_j5", "right_j6")
     p, q = ctx.tool_pose("right_hand")
@@ -231,7 +231,7 @@ def test_a_load_carried_in_the_air_is_drawn_in_where_the_lift_has_no_room(cup_wo
     w.set_joint_positions(names, up)
     msg = build_message("approach_base", ["obj_human"], [], world_view(w))
     with ctx.moved(board_over_cup(msg)):
-        steps = _carry_in(ctx, Recorder("MoveBase", bm.options), msg, "right_hand", "obj_cup")
+        steps = carry_in(ctx, Recorder("MoveBase", bm.options), msg, "right_hand", "obj_cup")
         assert steps is not None, "a load in the air was refused for want of room to lift it"
         for st in steps:  # nothing raises it into the board
             z = [ctx.tool_pose_at("right_hand", st.trajectory.joint_names, qq)[0][2] for qq in st.trajectory.positions]

@@ -309,7 +309,7 @@ def test_a_free_arm_going_home_with_the_waist_keeps_a_loaded_tray_level(fridge):
     # the waist, carrying the load with the body but level
     import numpy as np
 
-    from stamp.planner.motion.base import _level_with_waist
+    from stamp.planner.motion.carry import level_with_waist
     from stamp.planner.motion.geometry import matrix_from_quat
     from stamp.planner.motion.skills import arm_joints
     from stamp.sim.types import WAIST_JOINTS
@@ -335,7 +335,7 @@ def test_a_free_arm_going_home_with_the_waist_keeps_a_loaded_tray_level(fridge):
             start = ctx.joint_positions(names)
             home = (*ctx.home(WAIST_JOINTS), *start[2:])
             assert tilt(WAIST_JOINTS, home[:2]) > 15.0  # the arm as it was: the load tips with the waist
-            got = _level_with_waist(ctx, names, [start, home], [("left_hand", ["obj_tray", "obj_milk"])])
+            got = level_with_waist(ctx, names, [start, home], [("left_hand", ["obj_tray", "obj_milk"])])
             assert got is not None
             joints, waypoints = got
             assert joints == (*names, *left)
