@@ -26,7 +26,8 @@ STOWED = 0.15  # rad: an arm this near its home posture is left as it is
 
 def carry_in(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: str, raised: bool = False) -> list[Step] | None:
     """Lift what the hand holds off its support and draw it in towards the shoulder, so that it
-    leaves a shelf or a cabinet before the base drives (it would be dragged along otherwise)."""
+    leaves a shelf or a cabinet before the base drives (it would be dragged along otherwise);
+    ``raised``: it is off its support already and is only drawn in."""
 
     names = arm_joints(hand)
     q0 = ctx.joint_positions(names)
@@ -264,7 +265,7 @@ FOLLOW_RAD = 0.05  # the waist and the free arm move at most this much between t
 
 
 def level_with_waist(ctx: Ctx, names: Sequence[str], path: Sequence[Sequence[float]],
-                      level: Sequence[tuple[str, list[str]]]) -> tuple[tuple[str, ...], list[tuple[float, ...]]] | None:
+                     level: Sequence[tuple[str, list[str]]]) -> tuple[tuple[str, ...], list[tuple[float, ...]]] | None:
     """``path`` over ``names`` (the waist first) with the arms that hold ``level`` loads solved at each
     waypoint to carry them along with the body (where the waist would take them) but level, turned only
     about the vertical (within the draw-in's tilt bound): the joints and waypoints of the whole move,
