@@ -31,7 +31,8 @@ from stamp.sim.types import WAIST_JOINTS
 
 ABOVE_M = 0.06  # the object comes down onto its place from this high
 LOW_ABOVE_M = 0.025  # ... or from this high where there is no room above it
-DROP_M = 0.01  # ... and is let go this high over it
+DROP_M = 0.01  # ... and the place is judged with it this high over it
+SETTLE_M = 0.003  # ... where a last straight way down is free, it is let go this high (falling the centimetre, it tipped against a finger)
 MAX_PLACES = 40  # places tried per joint group
 PLACE_BUDGET = 12000  # collision checks a put-down may spend
 FREE_GRASPS = 8  # grasps of the object a relocation frees that are tried before a place is accepted
@@ -157,14 +158,22 @@ def put_down(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, obj: Obje
                     rec.reject(f"the way down in collision ({touch.last_hit})")
                     continue
                 back = None
-                if release:  # once it lets go, the hand backs off it
-                    with ctx.assume(jn, down[-1], {}):
-                        back = retreat(ctx, hand, jn, down[-1])
-                        free = rec.watch(ctx.validity(jn, ignore=[obj.name]))
-                        if back is None or not check_segments(free, back[1:]):
-                            reason, kind = GOAL_COLLISION, BLOCKED
-                            rec.reject("no IK for the hand's retreat" if back is None else f"the hand's retreat blocked ({free.last_hit})")
-                            continue
+                if release:  # once it lets go, the hand backs off it: from just over the place if it can, else from the drop's height
+                    settle = cartesian_path(ctx, hand, jn, down[-1], tool_for_place(obj, tool, pl), tool_for_place(obj, tool, pl, SETTLE_M - DROP_M),
+                                            n=2, use_waist=waist)
+                    lows = ([[*down, *settle[1:]]] if settle is not None and check_segments(touch, settle) else []) + [down]
+                    for low in lows:
+                        with ctx.assume(jn, low[-1], {}):
+                            back = retreat(ctx, hand, jn, low[-1])
+                            free = rec.watch(ctx.validity(jn, ignore=[obj.name]))
+                            if back is not None and check_segments(free, back[1:]):
+                                down = low
+                                break
+                            back = None
+                    if back is None:
+                        reason, kind = GOAL_COLLISION, BLOCKED
+                        rec.reject(f"the hand's retreat blocked ({free.last_hit})")
+                        continue
                 why = frees(pl) if frees is not None else None
                 if why is not None:
                     reason, kind = why, NO_PLACE
