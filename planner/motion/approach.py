@@ -20,7 +20,7 @@ from typing import Any, Iterator, Sequence
 import numpy as np
 
 from stamp.planner.motion.context import Ctx
-from stamp.planner.motion.followup import after_drive, before_drive, handover_follows
+from stamp.planner.motion.followup import after_drive, before_drive, handover_follows, pours_of
 from stamp.planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_axis
 from stamp.planner.motion.message import AffordanceMsg, BehaviorMessage, ObjectMsg
 from stamp.planner.motion.ompl_backend import PlanOptions
@@ -166,8 +166,7 @@ def _pick_checks(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, obj: ObjectMsg, 
                 rec.reject(f"the lift meets {hit}")
                 return GOAL_COLLISION
             # the rest of the skill the grasp is for: a pour from here, a handover after the drive
-            pour = next((m for m in before_drive(msg) if m.behavior == "PourObject" and (m.hand or hand) == hand
-                         and m.target_object is not None and m.target_object.name == obj.name), None)
+            pour = next((m for m in pours_of(before_drive(msg), obj.name) if (m.hand or hand) == hand), None)
             if pour is not None and not pour_feasible(replace(pour, held_object=obj.name), ctx, rec):
                 rec.reject("no pour from this grasp")
                 return NO_IK

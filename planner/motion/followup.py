@@ -41,6 +41,11 @@ def after_drive(msg: BehaviorMessage, held: str) -> tuple[BehaviorMessage, Behav
     return None
 
 
+def pours_of(msgs: Sequence[BehaviorMessage], name: str) -> list[BehaviorMessage]:
+    """The pours among ``msgs`` of the object ``name`` (what the hand that holds it pours)."""
+    return [m for m in msgs if m.behavior == "PourObject" and m.target_object is not None and m.target_object.name == name]
+
+
 def before_drive(msg: BehaviorMessage) -> list[BehaviorMessage]:
     """The messages of ``msg.then`` up to the next base move: what follows from where the base stands now."""
     return list(itertools.takewhile(lambda m: m.behavior not in DRIVE_BEHAVIORS, msg.then))

@@ -19,7 +19,7 @@ import numpy as np
 
 from stamp.planner.motion.approach import grasp_in_reach, pick_feasible
 from stamp.planner.motion.context import Ctx
-from stamp.planner.motion.followup import before_drive
+from stamp.planner.motion.followup import before_drive, pours_of
 from stamp.planner.motion.geometry import matrix_from_quat, quat_from_matrix, rot_z
 from stamp.planner.motion.message import AffordanceMsg, BehaviorMessage, ObjectMsg
 from stamp.planner.motion.ompl_backend import PlanOptions
@@ -304,7 +304,7 @@ def next_pick(msg: BehaviorMessage, name: str) -> BehaviorMessage | None:
 
 def pour_follows(pick: BehaviorMessage, name: str) -> bool:
     """Whether the plan pours ``name`` after the pick ``pick`` (with what follows it up to the next base move)."""
-    return any(m.behavior == "PourObject" and m.target_object is not None and m.target_object.name == name for m in pick.then)
+    return bool(pours_of(pick.then, name))
 
 
 def with_object(m: BehaviorMessage, obj: ObjectMsg) -> BehaviorMessage:
