@@ -435,8 +435,13 @@ relocated_after(X, N) :- motion_failure(N, _, _), done(M, _, relocate_obstacle(_
 moved_away(N) :- motion_failure(N, _, O), in_way(_, O).
 unsettled(P) :- failed(N, motion, A, _), pre(A, baseAt(P)), drove(N, P), motion_failure(N, K, _), stance_bound(K),
                 not moved_away(N), not drove_after(N, P).
-avoid_stance(P, X, Y) :- failed(N, motion, A, _), pre(A, baseAt(P)), failed_stance(N, X, Y), motion_failure(N, K, _),
-                         stance_bound(K), not moved_away(N).
+%   The stance is ruled out for the hand that failed there (the milk beyond the left hand's reach may be
+%   in the right hand's from the same stance); a failure no hand is named for rules it out for both.
+avoid_stance(P, H, X, Y) :- failed(N, motion, A, _), pre(A, baseAt(P)), failed_stance(N, X, Y), motion_failure(N, K, _),
+                            stance_bound(K), not moved_away(N), failed_hand(N, H), hand(H).
+avoid_stance(P, H, X, Y) :- failed(N, motion, A, _), pre(A, baseAt(P)), failed_stance(N, X, Y), motion_failure(N, K, _),
+                            stance_bound(K), not moved_away(N), hand(H), not hand_named(N).
+hand_named(N) :- failed_hand(N, H), hand(H).
 % - no base pose on the floor map let hand H reach O (no_stance about O, failed_hand H): H is stanceless for O,
 %   and the hand preference above turns to the other hand
 stanceless(O, H) :- motion_failure(N, no_stance, O), failed_hand(N, H), hand(H).

@@ -16,7 +16,7 @@
 %          a plan it has just made there, grounding only decode with step/2 and the constraints,
 %          instead of the library once more.
 
-#defined shares/3.  #defined step/2.  #defined constraint/3.  #defined bound/3.  #defined bound/4.  #defined maybe/1.  #defined avoid_stance/3.
+#defined shares/3.  #defined step/2.  #defined constraint/3.  #defined bound/3.  #defined bound/4.  #defined maybe/1.  #defined avoid_stance/4.
 
 #program base.
 expand(A) :- step(_, A).
@@ -56,8 +56,18 @@ has(C, Key, V) :- has(P, Key, V), child(P, C), node(C, _, B, _), action(B, N), s
 has(C, Key, V) :- shares(Key, N, M), child(P, C), node(C, _, B, _), action(B, N), child(P, D), node(D, _, E, _), action(E, M),
                   has(D, Key, V).
 pcon(T, K, Key, V) :- leaf(P, B, T), order(P, K), has(P, Key, V), not skipped(T, K, B).
-% a base move to P stays off the stances where an arm motion at P found no way (actions.lp)
-pcon(T, K, avoid_stance, s(X, Y)) :- prim(T, K, B, N), B = approach_base(P), avoid_stance(P, X, Y).
-pcon(T, K, avoid_stance, s(X, Y)) :- prim(T, K, B, N), B = move_base(P), avoid_stance(P, X, Y).
+% a base move to P stays off the stances where an arm motion at P found no way by a hand it serves: a
+% hand that a step from this one on uses before the next base move (actions.lp avoid_stance/4); a base
+% move that serves no hand stays off them all
+step_hand(T, H) :- step(T, A), uses(A, H), hand(H).
+base_prim(approach_base(P)) :- prim(_, _, approach_base(P), _).
+base_prim(move_base(P)) :- prim(_, _, move_base(P), _).
+drive_between(T, U) :- step(T, _), step_hand(U, _), prim(V, _, B, _), base_prim(B), T < V, V <= U.
+serves(T, H) :- step(T, _), step_hand(U, H), U >= T, not drive_between(T, U).
+serves_some(T) :- serves(T, _).
+stance_for(T, H) :- serves(T, H).
+stance_for(T, H) :- step(T, _), hand(H), not serves_some(T).
+pcon(T, K, avoid_stance, s(X, Y)) :- prim(T, K, B, N), B = approach_base(P), avoid_stance(P, H, X, Y), stance_for(T, H).
+pcon(T, K, avoid_stance, s(X, Y)) :- prim(T, K, B, N), B = move_base(P), avoid_stance(P, H, X, Y), stance_for(T, H).
 
 #show prim/4.  #show skipped/3.  #show pcon/4.  #show node/4.

@@ -158,3 +158,29 @@ def test_a_hand_that_found_no_stance_for_an_object_hands_it_to_the_other_hand() 
           *failure_facts(1, "motion", drive, "no IK solution")]
     r = plan(init, goal, [*facts, *fb])
     assert r.plan is not None and "takeout_object(left_hand,obj_milk,obj_fridge)" in r.plan.as_strings()
+
+
+def test_a_stance_is_ruled_out_only_for_the_hand_that_failed_there() -> None:
+    # after driving to the fridge, the left hand's grasp of the milk met the fridge from (1.725, 1.28): the
+    # next base move stays off that stance when the left hand takes the milk, not when the right hand does
+    # (the milk beyond the left hand's reach may be in the right hand's from there)
+    init, goal, facts = problem("kitchen_fridge_replan")
+    grasp = PrimitiveAction("approach_arm", ("left_hand", "obj_milk", "obj_fridge"), "ApproachToObject", (),
+                            compound="takeout_object(left_hand,obj_milk,obj_fridge)")
+    fb = ["done(1,1,approach_base(obj_fridge))",
+          *motion_failure_facts(1, {"kind": "blocked", "subject": "obj_milk", "blockers": ["obj_fridge"], "hand": "left_hand",
+                                    "stance": [1.725, 1.28, 0.0]}),
+          *failure_facts(1, "motion", grasp, "goal in collision")]
+    avoided = {}
+    for side in ("left_hand", "right_hand"):  # the milk on that hand's side: that hand takes it
+        r = plan([*init, f"sideOf(obj_milk,{side})"], goal, [*facts, *fb])
+        assert r.plan is not None, r.messages
+        assert f"takeout_object({side},obj_milk,obj_fridge)" in r.plan.as_strings()
+        drive = next(p for p in decompose(r.plan) if p.name in ("approach_base", "move_base") and p.args == ("obj_fridge",))
+        avoided[side] = ("avoid_stance", "s(1725,1280)") in drive.constraints
+    assert avoided == {"left_hand": True, "right_hand": False}
+    # a failure that names no hand rules the stance out for both
+    fb = [f for f in fb if not f.startswith("failed_hand(")]
+    r = plan([*init, "sideOf(obj_milk,right_hand)"], goal, [*facts, *fb])
+    drive = next(p for p in decompose(r.plan) if p.name in ("approach_base", "move_base") and p.args == ("obj_fridge",))
+    assert ("avoid_stance", "s(1725,1280)") in drive.constraints
