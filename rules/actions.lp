@@ -233,6 +233,7 @@ schema(putup_object, primitive). param(putup_object, 1, hand). param(putup_objec
 param(putup_object, 3, object). param(putup_object, 4, place).
 action(putup_object(H,O,T,P), putup_object) :- expand(putup_object(H,O,T,P)).
 pre(A, graspedBy(H,O)) :- action(A, putup_object), A = putup_object(H,O,T,P).
+pre(A, baseAt(P))      :- action(A, putup_object), A = putup_object(H,O,T,P).
 add(A, on(O,T))        :- action(A, putup_object), A = putup_object(H,O,T,P).
 add(A, belowOf(T,O))   :- action(A, putup_object), A = putup_object(H,O,T,P).
 del(A, graspedBy(H,O)) :- action(A, putup_object), A = putup_object(H,O,T,P).

@@ -184,3 +184,26 @@ def test_a_stance_is_ruled_out_only_for_the_hand_that_failed_there() -> None:
     r = plan([*init, "sideOf(obj_milk,right_hand)"], goal, [*facts, *fb])
     drive = next(p for p in decompose(r.plan) if p.name in ("approach_base", "move_base") and p.args == ("obj_fridge",))
     assert ("avoid_stance", "s(1725,1280)") in drive.constraints
+
+
+def test_a_put_up_that_found_no_way_where_the_base_stands_drives_again_and_stands_elsewhere() -> None:
+    # at the table with the milk in the right hand, setting it on the tray met the table from (0.302, -1.232):
+    # the next plan drives to the table again (off that stance) before the put-up, not the same put-up twice
+    init, goal, facts = problem("kitchen_fridge_tray")
+    init = [f for f in init if f not in ("in(obj_milk,obj_fridge)", "emptyHand(right_hand)", "closed(obj_fridge)")]
+    init += ["graspedBy(right_hand,obj_milk)", "inWorkspace(obj_tray,right_hand)", "opened(obj_fridge)"]
+    put = PrimitiveAction("putup_object", ("right_hand", "obj_milk", "obj_tray", "obj_table"), "PlaceObject", (),
+                          compound="stackup_object(right_hand,obj_milk,obj_tray,obj_table)")
+    before = plan(init, goal, facts)
+    assert before.plan is not None and before.plan.as_strings()[0].startswith("stackup_object("), before.plan.as_strings()
+    fb = ["done(1,1,move_base(obj_table))",
+          *motion_failure_facts(1, {"kind": "blocked", "subject": "obj_milk", "blockers": ["obj_table"], "hand": "right_hand",
+                                    "stance": [0.302, -1.232, 0.0]}),
+          *failure_facts(1, "motion", put, "goal in collision")]
+    r = plan(init, goal, [*facts, *fb])
+    assert r.plan is not None, r.messages
+    prims = decompose(r.plan)
+    names = [p.name for p in prims]
+    assert names.index("move_base") < names.index("putup_object"), names  # drives there again first ...
+    drive = prims[names.index("move_base")]
+    assert drive.args == ("obj_table",) and ("avoid_stance", "s(302,-1232)") in drive.constraints  # ... elsewhere
