@@ -207,3 +207,27 @@ def test_a_put_up_that_found_no_way_where_the_base_stands_drives_again_and_stand
     assert names.index("move_base") < names.index("putup_object"), names  # drives there again first ...
     drive = prims[names.index("move_base")]
     assert drive.args == ("obj_table",) and ("avoid_stance", "s(302,-1232)") in drive.constraints  # ... elsewhere
+
+
+def test_a_thing_already_moved_aside_for_an_object_is_not_moved_again_the_stance_is_changed_instead() -> None:
+    # the juice was set aside to free the milk; then the milk's grasp from there met the fridge and grazed
+    # the juice: relocating the juice again would leave the base where the milk is out of reach -- the next
+    # plan moves nothing and drives to the fridge again, off that stance
+    init, goal, facts = problem("kitchen_fridge_replan")
+    init = [f for f in init if not f.startswith("obstruct(obj_juice,")]  # set aside: out of the milk's lane
+    grasp = PrimitiveAction("approach_arm", ("right_hand", "obj_milk", "obj_fridge"), "ApproachToObject", (),
+                            compound="takeout_object(right_hand,obj_milk,obj_fridge)")
+    failure = {"kind": "blocked", "subject": "obj_milk", "blockers": ["obj_fridge", "obj_juice"], "hand": "right_hand",
+               "stance": [1.675, 1.61, -0.524]}
+    fb = ["done(1,1,move_base(obj_fridge))", "done(1,2,relocate_obstacle(right_hand,obj_juice,obj_milk,obj_fridge))",
+          *motion_failure_facts(1, failure), *failure_facts(1, "motion", grasp, "goal in collision")]
+    r = plan(init, goal, [*facts, *fb])
+    assert r.plan is not None, r.messages
+    steps = r.plan.as_strings()
+    assert not any(a.startswith("relocate_obstacle(") for a in steps), steps
+    drive = next(p for p in decompose(r.plan) if p.name in ("approach_base", "move_base") and p.args == ("obj_fridge",))
+    assert ("avoid_stance", "s(1675,1610)") in drive.constraints
+    # not so before any relocation: the juice in the way is moved first
+    fb = [f for f in fb if "relocate_obstacle" not in f]
+    r = plan(init, goal, [*facts, *fb])
+    assert r.plan is not None and any(a.startswith("relocate_obstacle(") and ",obj_juice,obj_milk," in a for a in r.plan.as_strings())
