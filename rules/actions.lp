@@ -430,13 +430,14 @@ ended_when(N, S) :- seen_when(N, S).
 %   (not the object a relocation of O was to free: it stands behind O, and moving O aside past it is a
 %   matter of where the base stands or which hand moves O)
 in_way(X, O) :- motion_failure(N, _, O), blocked_by(N, X), graspable(X), X != O, not relocated_after(X, N),
-                not freeing(N, O, X), not moved_for(X, O, N).
-% (not a thing already relocated to free O before that failure: set aside where O's obstruct no longer
-% holds, it is at most grazed from a stance that reaches O badly -- the failure counts against the stance)
+                not freeing(N, O, X).
+% (a thing relocated to free O already, before that failure, set aside where O's obstruct no longer holds
+% and still in the way: it is moved again, and the failure counts against the stance too -- from there
+% O's grasp only grazes it while mostly out of reach, and moving it again alone would leave the base there)
 moved_for(X, O, N) :- motion_failure(N, _, O), done(M, _, relocate_obstacle(_, X, O, _)), M <= N.
 freeing(N, O, X) :- failed(N, motion, relocate_obstacle(_, O, X, _), _).
 relocated_after(X, N) :- motion_failure(N, _, _), done(M, _, relocate_obstacle(_, X, _, _)), M > N.
-moved_away(N) :- motion_failure(N, _, O), in_way(_, O).
+moved_away(N) :- motion_failure(N, _, O), in_way(X, O), not moved_for(X, O, N).
 unsettled(P) :- failed(N, motion, A, _), pre(A, baseAt(P)), drove(N, P), motion_failure(N, K, _), stance_bound(K),
                 not moved_away(N), not drove_after(N, P).
 %   The stance is ruled out for the hand that failed there (the milk beyond the left hand's reach may be

@@ -209,10 +209,10 @@ def test_a_put_up_that_found_no_way_where_the_base_stands_drives_again_and_stand
     assert drive.args == ("obj_table",) and ("avoid_stance", "s(302,-1232)") in drive.constraints  # ... elsewhere
 
 
-def test_a_thing_already_moved_aside_for_an_object_is_not_moved_again_the_stance_is_changed_instead() -> None:
+def test_a_thing_moved_aside_that_is_still_in_the_way_is_moved_again_from_another_stance() -> None:
     # the juice was set aside to free the milk; then the milk's grasp from there met the fridge and grazed
-    # the juice: relocating the juice again would leave the base where the milk is out of reach -- the next
-    # plan moves nothing and drives to the fridge again, off that stance
+    # the juice (most grasps out of reach): the next plan moves the juice again, and drives to the fridge
+    # again first, off that stance -- moving it again from there had left the milk out of reach
     init, goal, facts = problem("kitchen_fridge_replan")
     init = [f for f in init if not f.startswith("obstruct(obj_juice,")]  # set aside: out of the milk's lane
     grasp = PrimitiveAction("approach_arm", ("right_hand", "obj_milk", "obj_fridge"), "ApproachToObject", (),
@@ -221,13 +221,21 @@ def test_a_thing_already_moved_aside_for_an_object_is_not_moved_again_the_stance
                "stance": [1.675, 1.61, -0.524]}
     fb = ["done(1,1,move_base(obj_fridge))", "done(1,2,relocate_obstacle(right_hand,obj_juice,obj_milk,obj_fridge))",
           *motion_failure_facts(1, failure), *failure_facts(1, "motion", grasp, "goal in collision")]
-    r = plan(init, goal, [*facts, *fb])
+
+    def first_drive_and_moves(feedback: list[str]) -> tuple[tuple, list[str]]:
+        r = plan(init, goal, [*facts, *feedback])
+        assert r.plan is not None, r.messages
+        prims = decompose(r.plan)
+        names = [p.name for p in prims]
+        moves = [i for i, n in enumerate(names) if n == "relocate_obstacle"]
+        drives = [i for i, n in enumerate(names) if n in ("approach_base", "move_base") and prims[i].args == ("obj_fridge",)]
+        assert moves and drives and drives[0] < moves[0], names  # the juice is moved again, after a drive there
+        return prims[drives[0]].constraints, names
+
+    constraints, _ = first_drive_and_moves(fb)
+    assert ("avoid_stance", "s(1675,1610)") in constraints
+    # not so before any relocation: the juice in the way is moved from where the base stands
+    r = plan(init, goal, [*facts, *(f for f in fb if "relocate_obstacle" not in f)])
     assert r.plan is not None, r.messages
     steps = r.plan.as_strings()
-    assert not any(a.startswith("relocate_obstacle(") for a in steps), steps
-    drive = next(p for p in decompose(r.plan) if p.name in ("approach_base", "move_base") and p.args == ("obj_fridge",))
-    assert ("avoid_stance", "s(1675,1610)") in drive.constraints
-    # not so before any relocation: the juice in the way is moved first
-    fb = [f for f in fb if "relocate_obstacle" not in f]
-    r = plan(init, goal, [*facts, *fb])
-    assert r.plan is not None and any(a.startswith("relocate_obstacle(") and ",obj_juice,obj_milk," in a for a in r.plan.as_strings())
+    assert steps[0].startswith("relocate_obstacle(") and ",obj_juice,obj_milk," in steps[0], steps
