@@ -442,10 +442,10 @@ unsettled(P) :- failed(N, motion, A, _), pre(A, baseAt(P)), drove(N, P), motion_
                 not moved_away(N), not drove_after(N, P).
 %   The stance is ruled out for the hand that failed there (the milk beyond the left hand's reach may be
 %   in the right hand's from the same stance); a failure no hand is named for rules it out for both.
-avoid_stance(P, H, X, Y) :- failed(N, motion, A, _), pre(A, baseAt(P)), failed_stance(N, X, Y), motion_failure(N, K, _),
-                            stance_bound(K), not moved_away(N), failed_hand(N, H), hand(H).
-avoid_stance(P, H, X, Y) :- failed(N, motion, A, _), pre(A, baseAt(P)), failed_stance(N, X, Y), motion_failure(N, K, _),
-                            stance_bound(K), not moved_away(N), hand(H), not hand_named(N).
+failed_at(N, P, X, Y) :- failed(N, motion, A, _), pre(A, baseAt(P)), failed_stance(N, X, Y), motion_failure(N, K, _),
+                         stance_bound(K), not moved_away(N).
+avoid_stance(P, H, X, Y) :- failed_at(N, P, X, Y), failed_hand(N, H), hand(H).
+avoid_stance(P, H, X, Y) :- failed_at(N, P, X, Y), hand(H), not hand_named(N).
 hand_named(N) :- failed_hand(N, H), hand(H).
 % - no base pose on the floor map let hand H reach O (no_stance about O, failed_hand H): H is stanceless for O,
 %   and the hand preference above turns to the other hand

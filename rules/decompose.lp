@@ -60,9 +60,9 @@ pcon(T, K, Key, V) :- leaf(P, B, T), order(P, K), has(P, Key, V), not skipped(T,
 % hand that a step from this one on uses before the next base move (actions.lp avoid_stance/4); a base
 % move that serves no hand stays off them all
 step_hand(T, H) :- step(T, A), uses(A, H), hand(H).
-base_prim(approach_base(P)) :- prim(_, _, approach_base(P), _).
-base_prim(move_base(P)) :- prim(_, _, move_base(P), _).
-drive_between(T, U) :- step(T, _), step_hand(U, _), prim(V, _, B, _), base_prim(B), T < V, V <= U.
+drives(V) :- prim(V, _, approach_base(_), _).
+drives(V) :- prim(V, _, move_base(_), _).
+drive_between(T, U) :- step(T, _), step_hand(U, _), drives(V), T < V, V <= U.
 serves(T, H) :- step(T, _), step_hand(U, H), U >= T, not drive_between(T, U).
 serves_some(T) :- serves(T, _).
 stance_for(T, H) :- serves(T, H).

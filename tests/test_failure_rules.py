@@ -221,19 +221,14 @@ def test_a_thing_moved_aside_that_is_still_in_the_way_is_moved_again_from_anothe
                "stance": [1.675, 1.61, -0.524]}
     fb = ["done(1,1,move_base(obj_fridge))", "done(1,2,relocate_obstacle(right_hand,obj_juice,obj_milk,obj_fridge))",
           *motion_failure_facts(1, failure), *failure_facts(1, "motion", grasp, "goal in collision")]
-
-    def first_drive_and_moves(feedback: list[str]) -> tuple[tuple, list[str]]:
-        r = plan(init, goal, [*facts, *feedback])
-        assert r.plan is not None, r.messages
-        prims = decompose(r.plan)
-        names = [p.name for p in prims]
-        moves = [i for i, n in enumerate(names) if n == "relocate_obstacle"]
-        drives = [i for i, n in enumerate(names) if n in ("approach_base", "move_base") and prims[i].args == ("obj_fridge",)]
-        assert moves and drives and drives[0] < moves[0], names  # the juice is moved again, after a drive there
-        return prims[drives[0]].constraints, names
-
-    constraints, _ = first_drive_and_moves(fb)
-    assert ("avoid_stance", "s(1675,1610)") in constraints
+    r = plan(init, goal, [*facts, *fb])
+    assert r.plan is not None, r.messages
+    prims = decompose(r.plan)
+    names = [p.name for p in prims]
+    moves = [i for i, n in enumerate(names) if n == "relocate_obstacle"]
+    drives = [i for i, n in enumerate(names) if n in ("approach_base", "move_base") and prims[i].args == ("obj_fridge",)]
+    assert moves and drives and drives[0] < moves[0], names  # the juice is moved again, after a drive there
+    assert ("avoid_stance", "s(1675,1610)") in prims[drives[0]].constraints
     # not so before any relocation: the juice in the way is moved from where the base stands
     r = plan(init, goal, [*facts, *(f for f in fb if "relocate_obstacle" not in f)])
     assert r.plan is not None, r.messages
