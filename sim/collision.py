@@ -118,6 +118,7 @@ class ValidityFn:
         margin: float = 0.0,
         max_tilt: float | None = None,
         names: Mapping[int, str] | None = None,
+        graze: Mapping[int, float] | None = None,
     ) -> None:
         self.client = client
         self.robot = robot
@@ -126,6 +127,7 @@ class ValidityFn:
         self.held = tuple(held)
         self.margin = margin
         self.max_tilt = max_tilt  # rad: keep held bodies upright (None: any orientation)
+        self.graze = dict(graze or {})  # body -> how deep (m) it may be touched (a target the open fingers brush)
         self.checks = 0
         self.names = dict(names or {})  # body id -> scene name, for reporting what blocked
         self.hits: Counter[str] = Counter()  # what the rejected configurations touched: scene names, "self", "tilt"
@@ -175,7 +177,7 @@ class ValidityFn:
         for other, olink in self._overlap(lo, hi) or ():
             if other not in self.obstacles or other in skip:
                 continue
-            if self._closest(body, other, m, link, olink):
+            if self._closest(body, other, -self.graze[other] if other in self.graze else m, link, olink):
                 self.last_hit = self.names.get(other, f"body{other}")
                 return True
         return False
@@ -266,6 +268,7 @@ def make_body_validity_fn(
     also_touching: Sequence[str] = (),
     max_tilt: float | None = None,
     names: Mapping[int, str] | None = None,
+    graze: Mapping[int, float] | None = None,
 ) -> ValidityFn:
     """Validity function for any robot body: ``held`` lists (body id, link name carrying it).
 
@@ -286,7 +289,7 @@ def make_body_validity_fn(
         link = links[link_name]
         flange = parents.get(link, link)
         hb.append(held_body(client, robot, link, body, subtree(client, robot, flange) | extra))
-    return ValidityFn(client, robot, [jidx[n] for n in joint_names], obstacles, hb, margin, max_tilt, names)
+    return ValidityFn(client, robot, [jidx[n] for n in joint_names], obstacles, hb, margin, max_tilt, names, graze)
 
 
 def make_validity_fn(
@@ -298,6 +301,7 @@ def make_validity_fn(
     hands: dict[str, str] | None = None,
     touching_hands: Sequence[str] = (),
     max_tilt: float | None = None,
+    graze: Mapping[str, float] | None = None,
 ) -> ValidityFn:
     """Validity function over ``joint_names`` of ``world``'s robot (a ``stamp.sim.world.World``).
 
@@ -308,6 +312,8 @@ def make_validity_fn(
     :param margin: extra clearance (m) required from obstacles.
     :param touching_hands: hands whose palm and fingers may touch the held objects (two-handed carry).
     :param max_tilt: keep held objects within this tilt from upright (rad), e.g. a cup with a drink.
+    :param graze: objects that may be touched, no deeper than the given depth (m): a target the open
+        fingers brush on their way round it, pressed no further than that.
     :param hands: object -> hand for objects planned as held before the grasp is made (their pose
         relative to the tool is taken as it is now).
     """
@@ -326,4 +332,5 @@ def make_validity_fn(
         pairs.append((world.body_id(name), TOOL_LINKS[hand]))
     touch = [TOOL_LINKS[h] for h in touching_hands]
     names = {b.id: name for name, b in world.bodies.items()}
-    return make_body_validity_fn(world.client, world.robot_id, joint_names, obstacles, pairs, margin, touch, max_tilt, names)
+    depth = {world.body_id(n): d for n, d in (graze or {}).items() if n not in skip}
+    return make_body_validity_fn(world.client, world.robot_id, joint_names, obstacles, pairs, margin, touch, max_tilt, names, depth)

@@ -154,3 +154,30 @@ def test_se2_rrtstar_goes_round_an_obstacle():
     assert _dense_ok(valid, res.path, step=0.01)
     assert res.path[-1][:2] == (1.0, 0.0)
     assert abs(math.remainder(res.path[-1][2] - math.pi / 2, 2 * math.pi)) < 1e-9
+
+
+def test_a_grazed_body_may_be_touched_only_as_deep_as_it_allows(scene):
+    c, robot, wall = scene
+    for j, v in zip(range(7), START):
+        c.resetJointState(robot, j, v)
+    ee = c.getLinkState(robot, 6)[4]
+    box = c.createMultiBody(0, c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[0.05, 0.05, 0.05]), basePosition=ee)
+
+    def depth_at(dx: float) -> float:  # the box dx beside the last link: how far the arm reaches into it
+        c.resetBasePositionAndOrientation(box, (ee[0] + dx, ee[1], ee[2]), (0, 0, 0, 1))
+        pts = c.getClosestPoints(robot, box, 0.05)
+        return -min(p[8] for p in pts) if pts else -0.05
+
+    lo, hi = 0.0, 0.3  # the box slid out along x until the arm reaches 6 mm into it
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if depth_at(mid) > 0.006 else (lo, mid)
+    depth = depth_at(hi)
+    assert 0.004 < depth < 0.007
+    plain = make_body_validity_fn(c, robot, JOINTS, [wall, box])
+    brushed = make_body_validity_fn(c, robot, JOINTS, [wall, box], graze={box: depth + 0.002})
+    pressed = make_body_validity_fn(c, robot, JOINTS, [wall, box], graze={box: depth - 0.002})
+    with plain.preserved():
+        assert not plain(START)
+        assert brushed(START)
+        assert not pressed(START) and pressed.last_hit == f"body{box}"

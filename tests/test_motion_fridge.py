@@ -341,3 +341,18 @@ def test_a_free_arm_going_home_with_the_waist_keeps_a_loaded_tray_level(fridge):
             assert joints == (*names, *left)
             assert np.allclose(waypoints[-1][:2], ctx.home(WAIST_JOINTS))
             assert max(tilt(joints, q) for q in waypoints) < 3.0
+
+
+def test_a_loaded_tray_is_taken_by_a_grasp_whose_open_fingers_do_not_press_into_it():
+    # case 8 as the wide bench runs it at seed 5: the right hand's first free grasp of the tray, the milk on
+    # it, ran a finger 11 mm into the far handle's bar on the way in (the target may be touched there); the
+    # push lifted the tray 2.2 cm and tilted it 7 degrees, the milk was left leaning 3.7 degrees on the board,
+    # and no offer kept it within the 3 degrees of a level carry (three retries, then gave up). A loaded
+    # target may now only be grazed (3 mm) by the open fingers.
+    from pathlib import Path
+
+    from stamp.planner.app.bench_cases import _trial
+
+    out = _trial(8, 5, str(Path(__file__).parent / "scenarios" / "case8_milk_tray.toml"), 1.0, None, None, "wide")
+    assert out["success"], out["failure"]
+    assert out["retries"] <= 1

@@ -35,6 +35,7 @@ TIGHT_M = 0.015  # an open hand this near something starts by backing out of it 
 MAX_GRASPS = 36  # grasp candidates tried per joint group (arm, arm and waist)
 GRASP_BUDGET = 8000  # collision checks the grasp search may spend, OMPL's included
 WAIST_REACH_M = 0.15  # the waist adds about this much to an arm's reach
+LOADED_GRAZE_M = 0.003  # the open fingers press a target with something standing on it no deeper than this
 DOOR_STEP_RAD = math.radians(6.0)
 DOOR_OPEN_RAD = math.radians(90.0)
 DOOR_AJAR_RAD = math.radians(10.0)
@@ -107,6 +108,15 @@ class _WaistHeld:
     @property
     def last_hit(self) -> str:
         return self.valid.last_hit
+
+
+def _touching(ctx: Ctx, msg: BehaviorMessage, obj: ObjectMsg, names: Sequence[str]) -> Any:
+    """The validity of the pick's last stretch, where the fingers may touch the target. A movable target
+    that carries something (the milk on a tray) may only be grazed: fingers pressing into its handle
+    lift and tilt it, and what stands on it tips over or is left leaning."""
+    if not obj.static and riders(msg, obj.name):
+        return ctx.validity(names, graze={obj.name: LOADED_GRAZE_M})
+    return ctx.validity(names, ignore=[obj.name])
 
 
 def _back_out(ctx: Ctx, hand: str, names: tuple[str, ...], start: tuple[float, ...], valid: Any, waist: bool) -> list | None:
@@ -217,7 +227,7 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
         shoulder = np.asarray(ctx.shoulder(hand))
         with ctx.assume(names, start, {}):
             strict = rec.watch(ctx.validity(names))
-            touch = rec.watch(ctx.validity(names, ignore=[obj.name]))
+            touch = rec.watch(_touching(ctx, msg, obj, names))
             for g in cands.first(MAX_GRASPS):
                 if rec.over_budget():
                     break
@@ -270,7 +280,7 @@ def pick_feasible(ctx: Ctx, msg: BehaviorMessage, rec: Recorder, n: int = MAX_GR
         names = arm_joints(hand, waist)
         reach = ctx.reach(hand) + (WAIST_REACH_M if waist else 0.0)
         strict = rec.watch(ctx.validity(names))
-        touch = rec.watch(ctx.validity(names, ignore=[obj.name]))
+        touch = rec.watch(_touching(ctx, msg, obj, names))
         for g in cands.first(n):
             if rec.over_budget():
                 return False
@@ -303,7 +313,7 @@ def grasp_in_reach(ctx: Ctx, msg: BehaviorMessage, obj: ObjectMsg, hand: str, ki
         names = arm_joints(hand, bend)
         reach = ctx.reach(hand) + (WAIST_REACH_M if bend else 0.0)
         strict = ctx.validity(names)
-        touch = ctx.validity(names, ignore=[obj.name])
+        touch = _touching(ctx, msg, obj, names)
         if rec is not None:
             rec.watch(strict)
             rec.watch(touch)
