@@ -181,3 +181,22 @@ def test_a_grazed_body_may_be_touched_only_as_deep_as_it_allows(scene):
         assert not plain(START)
         assert brushed(START)
         assert not pressed(START) and pressed.last_hit == f"body{box}"
+
+
+def test_a_start_a_hair_past_a_joint_limit_is_planned_from_and_one_far_past_is_said_to_be(scene):
+    # the sim holds a joint against its limit a hair past it (right_j4 at 2.5 + 1e-5 after setting the juice
+    # aside, case 8 wide seed 45): OMPL dropped such a start without a word and every query of the milk's
+    # pick "timed out" after 3 checks
+    c, robot, wall = scene
+    valid = make_body_validity_fn(c, robot, JOINTS, [wall])
+    sp = _space(c, robot)
+    opts = PlanOptions(seed=3, time_limit=2.0, straight_first=False)
+    hair = JointSpace(sp.names, (START[0] + 1e-5, *sp.lower[1:]), sp.upper)
+    with valid.preserved():
+        res = plan_joints(hair, valid, START, [GOAL], opts)
+        assert res.ok and res.status == "exact", res
+        assert res.path[0] == START and res.path[-1] == GOAL
+        assert all(hair.lower[0] <= q[0] for q in res.path[1:])
+        far = JointSpace(sp.names, (START[0] + 0.1, *sp.lower[1:]), sp.upper)
+        off = plan_joints(far, valid, START, [GOAL], opts)
+        assert not off.ok and off.status == "start_off_limits" and off.reason == "start outside the joint limits"

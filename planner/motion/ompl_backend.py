@@ -53,7 +53,7 @@ class PlanOptions:
 
 @dataclass(frozen=True)
 class PathResult:
-    """A planning outcome: ``status`` is exact, straight, start_invalid, goal_invalid or timeout."""
+    """A planning outcome: ``status`` is exact, straight, start_invalid, start_off_limits, goal_invalid or timeout."""
 
     ok: bool
     path: tuple[Config, ...]
@@ -65,6 +65,7 @@ class PathResult:
     def reason(self) -> str:
         return {
             "start_invalid": "start in collision",
+            "start_off_limits": "start outside the joint limits",
             "goal_invalid": "goal in collision",
             "timeout": "no path within the time limit",
         }.get(self.status, "")
@@ -76,6 +77,10 @@ class PathResult:
 # wall clock still stops a query at WALL_FACTOR x its time limit, so nothing hangs.
 CHECKS_PER_S = 4000
 WALL_FACTOR = 6.0
+# A joint the sim holds against its limit reads a hair past it (right_j4 at 2.5 + 1e-5 after a
+# relocation); OMPL drops a start outside the space's bounds without a word and times out at once.
+# A start this near the limits is planned from as if on them; one further off is said to be off.
+LIMIT_SLACK_RAD = 0.02
 
 
 def check_budget(opts: "PlanOptions") -> int:
@@ -189,6 +194,9 @@ def plan_joints(
         for g in free_goals:
             if _check_straight(valid, a, g, step, counted):
                 return PathResult(True, (a, g), time.perf_counter() - t0, "straight", counted[0])
+    inside = tuple(min(max(v, lo), hi) for v, lo, hi in zip(a, space.lower, space.upper))
+    if max(abs(v - w) for v, w in zip(a, inside)) > LIMIT_SLACK_RAD:
+        return PathResult(False, (), time.perf_counter() - t0, "start_off_limits", counted[0])
     seed(opts.seed)
     rv = ob.RealVectorStateSpace(n)
     bounds = ob.RealVectorBounds(n)
@@ -202,7 +210,7 @@ def plan_joints(
     si = ss.getSpaceInformation()
     si.setStateValidityCheckingResolution(opts.resolution)
     s = rv.allocState()
-    for i, v in enumerate(a):
+    for i, v in enumerate(inside):
         s[i] = v
     ss.setStartState(s)
     goal = ob.GoalStates(si)
@@ -219,7 +227,7 @@ def plan_joints(
     path = ss.getSolutionPath()
     _simplify(ss, path, opts.simplify, opts.time_limit)
     out = tuple(tuple(path.getState(k)[i] for i in range(n)) for k in range(path.getStateCount()))
-    return PathResult(True, out, time.perf_counter() - t0, "exact", counted[0] + counter.n)
+    return PathResult(True, (a, *out[1:]), time.perf_counter() - t0, "exact", counted[0] + counter.n)
 
 
 def _unwrap(path: Sequence[Config]) -> tuple[Config, ...]:
