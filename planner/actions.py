@@ -136,8 +136,8 @@ def add_problem(s: Session, files: Sequence[Path], init: Sequence[str], goal: Se
     predicates no rule reads (the ontology's labels, boxes, ...) are left out, as they change
     nothing.
 
-    :param reuse: keep the parsed program for the next session with the same facts (the
-        planner's and DecodePlan's of one plan); False for a few facts of one call only
+    :param reuse: keep the parsed program for the sessions that come with the same facts again
+        (:func:`_facts_program`); False for a few facts of one call only
     """
     wanted = predicate_names(files)
     lines = [f"init({a})." for a in init] + [f"goal({g})." for g in goal]
@@ -145,32 +145,36 @@ def add_problem(s: Session, files: Sequence[Path], init: Sequence[str], goal: Se
         f = f.strip().rstrip(".")
         if f.split("(", 1)[0].strip() in wanted:
             lines.append(f + ".")
-    if not reuse:
-        s.add("\n".join(lines))
+    text = "\n".join(lines)
+    program = _facts_program(tuple(lines)) if reuse else None
+    if program is None:
+        s.add(text)  # clingo parses program text itself (a RuleError says where)
         return
-    try:
-        program = _facts_program(tuple(lines))
-    except RuleError:
-        s.add("\n".join(lines))  # raises the session's RuleError, which says where
-        raise
     s.add_statements(program)
 
 
-_FACTS: dict[tuple[str, ...], list[ast.AST]] = {}
+_FACTS: dict[tuple[str, ...], list[ast.AST] | None] = {}
 
 
-def _facts_program(lines: tuple[str, ...]) -> list[ast.AST]:
-    """The parsed program of ``lines`` (ground facts), kept for the calls of one command.
+def _facts_program(lines: tuple[str, ...]) -> list[ast.AST] | None:
+    """The parsed program of ``lines`` (ground facts) from the second time they come; None the first time.
 
-    The task planner and DecodePlan of one plan (and a re-plan in the same states) add the same
-    facts: parsing them once and adding the syntax trees costs ~0.3 ms instead of ~1 ms of
-    parsing program text per session.
+    clingo parses program text in ~1 ms (a case's few hundred facts); parsing it into syntax trees
+    through the Python API costs twice that, and adding the trees costs ~0.3 ms.  So the first call
+    with these facts (in a run, nearly every call: the states change between the calls of a
+    command) adds the text; a second call with the same facts (a re-plan in the same states, a
+    bench that plans one problem many times) parses the trees once for the calls that follow.
     """
     if lines not in _FACTS:
-        program = parse_program("\n".join(lines))
         if len(_FACTS) >= 16:
             _FACTS.pop(next(iter(_FACTS)))
-        _FACTS[lines] = program
+        _FACTS[lines] = None
+        return None
+    if _FACTS[lines] is None:
+        try:
+            _FACTS[lines] = parse_program("\n".join(lines))
+        except RuleError:  # the session's own parse says where
+            return None
     return _FACTS[lines]
 
 

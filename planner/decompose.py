@@ -59,7 +59,7 @@ def decompose(
     syms = _decode_live(live, files, plan, own) if live is not None else None
     if syms is None:
         s = session(files, args=["--warn=none"])
-        # the states and facts as the planner added them (parsed once for both), then this call's own
+        # the states and facts the plan was planned from, then this call's own
         add_problem(s, files, plan.init, plan.goal, plan.facts)
         add_problem(s, files, (), (), own, reuse=False)
         s.add_statements(_SHOW_PROGRAM)
