@@ -3,7 +3,8 @@
 The base part (library instances, relevance, initial state) is grounded once; each horizon adds
 ``step(t)`` and ``check(t)`` and asks for the goal through ``#external query(t)``, as clingo's
 ``examples/clingo/multishot/inc.py``.  The first horizon with a model gives a shortest plan.
-Horizons below the relaxed lower bound (``relaxed_ok(t)`` not derived) are not searched.
+Horizons below the relaxed lower bound (``relaxed_ok(t)`` not derived) are not searched; the
+relaxed levels (part ``relax(t)``) are grounded up to that bound only.
 Single-threaded search, so the same input gives the same plan.
 
 Limits are explicit (:class:`Limits`); hitting one is ``UNSOLVABLE_INCOMPLETELY``, while a goal
@@ -134,25 +135,25 @@ class TaskPlanner:
             )
         if all(_fact(ctl, clingo.Function("true", [clingo.parse_term(g), clingo.Number(0)])) for g in goal):
             return PlanResult(PlanStatus.SOLVED, base, ("the goal holds already",), self._done(stats, t_start))
-        prev_levels = -1
+        bound = False  # the relaxed lower bound reached (then the relaxed levels are not grounded any more)
         for t in range(1, lim.max_horizon + 1):
             stats["horizon"] = t
             n = clingo.Number(t)
-            stats["ground_s"] += session.ground([("step", [n]), ("check", [n])])
+            parts = [("step", [n]), ("check", [n])] if bound else [("step", [n]), ("relax", [n]), ("check", [n])]
+            stats["ground_s"] += session.ground(parts)
             if t > 1:
                 ctl.release_external(clingo.Function("query", [clingo.Number(t - 1)]))
             if _rss_mb() > lim.memory_mb:
                 return self._limit(stats, t_start, f"memory limit of {lim.memory_mb} MB reached at horizon {t}")
-            if not _fact(ctl, clingo.Function("relaxed_ok", [n])):
-                levels = sum(1 for a in ctl.symbolic_atoms.by_signature("rlev", 2) if a.symbol.arguments[1] == n)
-                if levels == prev_levels:  # relaxed levels reached their fixpoint without the goal
+            if not bound and not _fact(ctl, clingo.Function("relaxed_ok", [n])):
+                if t > 1 and not _fact(ctl, clingo.Function("rgrew", [n])):  # relaxed levels at their fixpoint without the goal
                     stats["may_retry"] = float(pruned)
                     return PlanResult(
                         PlanStatus.UNSOLVABLE_PROVEN, None,
                         ("the goal is unreachable even ignoring delete effects", *note), self._done(stats, t_start),
                     )
-                prev_levels = levels
                 continue
+            bound = True
             ctl.assign_external(clingo.Function("query", [n]), True)
             remaining = lim.time_s - (time.perf_counter() - t_start)
             if remaining <= 0:

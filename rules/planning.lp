@@ -5,13 +5,15 @@
 %          failed/4, failed_when/2 (what failed earlier in this command, and what was perceived
 %          then: the system manager's failure feedback).
 % Outputs: occurs/2 (action instance, step), goal_unreachable/1, relaxed_ok/1 (lower bound),
+%          rgrew/1 (the relaxed level at t holds more than the one before),
 %          avoid/1 (planned actions not to plan again), prune_on/0 (the object relevance pruning
 %          is in force).
 %          expand/1 (every plannable instance, with at most expand_upto movable things: actions.lp
 %          instantiates its decomposition too, so that DecodePlan decodes the plan in this
 %          grounding, decompose.lp's part decode).
-% Parts  : base (once), step(t) and check(t) for t = 1, 2, ...; #external query(t) asks for the
-%          goal at t (planner/task.py assigns it and releases it at the next horizon).
+% Parts  : base (once), step(t) and check(t) for t = 1, 2, ..., with relax(t) (the relaxed levels)
+%          until relaxed_ok(t); #external query(t) asks for the goal at t (planner/task.py assigns
+%          it and releases it at the next horizon).
 %
 % Why it stays small: (1) relaxed reachability instantiates only actions whose preconditions may
 % hold; (2) backward relevance from the goal keeps only actions that add a needed fluent or delete
@@ -127,7 +129,10 @@ true(F, 0) :- derived(F, G1, G2), true(G1, 0), true(G2, 0), rel(F).
 % prefer the hand the action library prefers for the action when both would do (deterministic,
 % single-threaded search): the one on the side of what it takes (actions.lp prefers/2)
 #heuristic occurs(A, t) : use(A), prefers(A, H). [1, true]
-% relaxed levels (monotone: no choice, the grounder decides them)
+
+#program relax(t).
+% relaxed levels (monotone: no choice, the grounder decides them), grounded with step(t) up to the
+% first horizon whose level holds the goal (relaxed_ok/1), not after it: the bound is known then
 rok(A, t) :- use(A), rlev(F, t-1) : pre(A, F); rlev(neg(F), t-1) : npre(A, F).
 rlev(F, t) :- rlev(F, t-1).
 rlev(F, t) :- rok(A, t), add(A, F), track(F).
@@ -135,7 +140,10 @@ rlev(neg(F), t) :- rok(A, t), del(A, F), negrel(F).
 rlev(F, t) :- derived(F, G), rlev(G, t).
 rlev(F, t) :- derived(F, G1, G2), rlev(G1, t), rlev(G2, t).
 relaxed_ok(t) :- rlev(F, t) : goal(F).
+% the level grew (a level that did not, without the goal, is the fixpoint: the goal is unreachable)
+rgrew(t) :- rlev(F, t), not rlev(F, t-1).
 
+#program step(t).
 % one action per step, only relevant ones
 1 { occurs(A, t) : use(A) } 1.
 :- occurs(A, t), pre(A, F), not true(F, t-1).
