@@ -18,7 +18,7 @@ from stamp.sim.collision import ValidityFn, make_validity_fn
 from stamp.sim.types import ARM_JOINTS, TOOL_LINKS, WAIST_JOINTS, HandGeometry, Pose7
 
 IK_SPREAD = 2  # spread seed postures tried after the given seeds and the current pose
-IK_STALLED_M = 0.03  # an IK seed still this far from the target after three rounds, and not closing in, is given up
+IK_STALLED_M = 0.03  # an IK seed still this far from the target after two rounds, and not closing in, is given up
 WAIST_REACH_M = 0.15  # the waist adds about this much to an arm's reach
 
 Config = tuple[float, ...]
@@ -116,8 +116,11 @@ class PlanningScene:
         link = r.tool_link(hand)
         # the given seeds, the posture now, the home posture (arms forward-down: where most grasps start
         # from), then (unless quick) a few spread postures
-        tries = [*[tuple(s)[-len(chain):] for s in seeds if len(s) >= len(chain)], r.joint_positions(chain),
-                 *r.builtin_seeds(chain)[:1 if quick else 1 + IK_SPREAD + (2 if avoid else 0)]]
+        tries: list[Config] = []
+        for s in [*[tuple(s)[-len(chain):] for s in seeds if len(s) >= len(chain)], r.joint_positions(chain),
+                  *r.builtin_seeds(chain)[:1 if quick else 1 + IK_SPREAD + (2 if avoid else 0)]]:
+            if not any(max(abs(a - b) for a, b in zip(s, t)) < 1e-9 for t in tries):
+                tries.append(s)  # a seed met before ends where it did (the solver is deterministic)
         try:
             for seed in tries:
                 r.set_joint_positions(chain, seed)
@@ -132,7 +135,7 @@ class PlanningScene:
                     if r.reached(link, pos, orn, 0.003, math.radians(3.0)):
                         break
                     err = math.dist(r.link_pose(link)[0], pos)
-                    if it >= 2 and err > IK_STALLED_M and err > 0.8 * prev:
+                    if it >= 1 and err > IK_STALLED_M and err > 0.8 * prev:
                         break  # stuck well short of the target (a joint at its limit): this seed will not get there
                     prev = err
                 if r.reached(link, pos, orn, 0.01 if pos_tol is None else pos_tol, math.radians(10.0) if turn_tol is None else turn_tol):
