@@ -15,8 +15,10 @@ from typing import Any, Iterator, Mapping, Sequence
 
 from stamp.sim import bullet
 from stamp.sim.collision import ValidityFn, make_validity_fn
+from stamp.sim.kinematics import Chain
 from stamp.sim.types import ARM_JOINTS, TOOL_LINKS, WAIST_JOINTS, HandGeometry, Pose7
 
+MANY_SEEDS = 6  # the robot's seed postures each pose of ik_many starts from (besides the posture now)
 IK_SPREAD = 2  # spread seed postures tried after the given seeds and the current pose
 IK_STALLED_M = 0.03  # an IK seed still this far from the target after two rounds, and not closing in, is given up
 WAIST_REACH_M = 0.15  # the waist adds about this much to an arm's reach
@@ -37,6 +39,7 @@ class PlanningScene:
         self._assumed: dict[str, str] = {}
         self._reaches: dict[str, float] = {}
         self._hands: dict[str, HandGeometry] = {}
+        self._chains: dict[tuple[str, bool], Chain] = {}
 
     # --- joints ---------------------------------------------------------------------------------
     def joint_positions(self, names: Sequence[str]) -> Config:
@@ -146,6 +149,50 @@ class PlanningScene:
             return None
         finally:
             r.set_joint_positions(chain, saved)
+
+    def ik_many(self, hand: str, poses: Sequence[tuple[Sequence[float], Sequence[float] | None]], use_waist: bool = False,
+                turn_tol: float | None = None, pos_tol: float | None = None) -> list[Config | None]:
+        """Arm (and waist) values for each tool pose of ``poses`` (within :meth:`ik`'s tolerances), or None
+        for a pose with none found: all poses solved at once (:class:`stamp.sim.kinematics.Chain`), each
+        from the posture now, the home posture and the spread postures; every answer checked by
+        forward kinematics. For a look-ahead over many poses, most out of reach: a pose that has no
+        solution costs a small part of what :meth:`ik` spends on it."""
+        chain = (list(WAIST_JOINTS) if use_waist else []) + list(ARM_JOINTS[hand])
+        r = self.robot
+        key = (hand, use_waist)
+        if key not in self._chains:
+            lims = [r.limits[n] for n in chain]
+            self._chains[key] = Chain(self.world.client, r.id, [r.joint_index[n] for n in chain], r.tool_link(hand),
+                                      [lo for lo, _ in lims], [hi for _, hi in lims])
+        model = self._chains[key]
+        out: list[Config | None] = [None] * len(poses)
+        limit = self.reach(hand) + (WAIST_REACH_M if use_waist else 0.0)
+        shoulder = self.shoulder(hand)
+        within = [k for k, (p, _) in enumerate(poses) if math.dist(shoulder, p) <= limit]
+        seeds: list[Config] = []
+        for s in [r.joint_positions(chain), *r.builtin_seeds(chain)[:MANY_SEEDS]]:
+            if not any(max(abs(a - b) for a, b in zip(s, t)) < 1e-9 for t in seeds):
+                seeds.append(s)
+        saved = r.joint_positions(chain)
+        link = r.tool_link(hand)
+        ptol = 0.01 if pos_tol is None else pos_tol
+        ttol = math.radians(10.0) if turn_tol is None else turn_tol
+        try:
+            for todo in ([k for k in within if poses[k][1] is not None], [k for k in within if poses[k][1] is None]):
+                if not todo:
+                    continue  # (poses with a turn and poses of a position alone are solved apart)
+                ends, dist, turn = model.solve([poses[k] for k in todo], seeds)
+                for k, qs, ds, ts in zip(todo, ends, dist, turn):
+                    for q, d, t in zip(qs, ds, ts):
+                        if d > ptol or t > ttol:
+                            continue  # the model is off PyBullet's kinematics by far less than this
+                        r.set_joint_positions(chain, q)
+                        if r.reached(link, poses[k][0], poses[k][1], ptol, ttol):
+                            out[k] = tuple(float(v) for v in q)
+                            break
+        finally:
+            r.set_joint_positions(chain, saved)
+        return out
 
     @contextlib.contextmanager
     def snapshot(self) -> Iterator[None]:

@@ -72,6 +72,6 @@ def handover_follows(ctx: Ctx, drive: BehaviorMessage, nxt: BehaviorMessage, han
     for waist in (False, True):  # as the handover tries: the arm alone, then with the waist's help
         for stance in pool:
             with ctx.assume((*BASE_JOINTS, *(n for n, _ in arm)), (*stance, *(v for _, v in arm)), {}):
-                if offer_in_reach(ctx, carried, hand, drive.person_reach, waist, thorough=1):
+                if offer_in_reach(ctx, carried, hand, drive.person_reach, waist):
                     return True
     return False

@@ -143,19 +143,17 @@ def other_sweeps(msg: BehaviorMessage) -> list[BehaviorMessage]:
             if arc and not (msg.goal_position is not None and np.allclose(arc[0], msg.goal_position.xyz))]
 
 
-def offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, also: Sequence[Sequence[float]] = (), waist: bool = False,
-                   thorough: int = 2) -> bool:
+def offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, also: Sequence[Sequence[float]] = (), waist: bool = False) -> bool:
     """Some of the first offer poses of a handover (at the person's held-out hand, either hand) has an IK
     solution for the hand holding the object as it holds it now, with what it carries clear of everything
     (no path); with ``waist``, the waist may help (the handover's second try: a carried load may have left
-    it bent); the first ``thorough`` offer poses at each point are searched harder (more IK seeds)."""
+    it bent). The offer poses of each of the person's arms are solved together (``ik_many``)."""
     on = riders(nxt, nxt.held_object)
     with ctx.assume((), (), {o: hand for o in on}):
-        return _offer_in_reach(ctx, nxt, hand, on, also, waist, thorough)
+        return _offer_in_reach(ctx, nxt, hand, on, also, waist)
 
 
-def _offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, on: Sequence[str], also: Sequence[Sequence[float]], waist: bool,
-                    thorough: int) -> bool:
+def _offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, on: Sequence[str], also: Sequence[Sequence[float]], waist: bool) -> bool:
     held = held_as_now(ctx, nxt, hand)
     level = LEVEL_TILT if on else None  # a loaded tray: offered as level as it is carried
     # the goal free: a tray held by one handle offered too near (its other handle at the person's hand) meets the
@@ -177,8 +175,9 @@ def _offer_in_reach(ctx: Ctx, nxt: BehaviorMessage, hand: str, on: Sequence[str]
             if float(np.linalg.norm(p - shoulder)) <= ctx.reach(hand):
                 buckets.setdefault(tuple(np.round(np.asarray(p) / 0.1)), []).append((m, p))
         picks = [b[i] for i in range(max((len(b) for b in buckets.values()), default=0)) for b in buckets.values() if i < len(b)]
-        for k, (m, p) in enumerate(picks[:LOOK_OFFERS]):
-            q = ctx.ik(hand, p, quat_from_matrix(m), quick=k >= thorough, use_waist=waist, turn_tol=level)
+        picks = picks[:LOOK_OFFERS]
+        answers = ctx.ik_many(hand, [(tuple(p), quat_from_matrix(m)) for m, p in picks], use_waist=waist, turn_tol=level)
+        for (m, p), q in zip(picks, answers):
             if q is None:
                 continue
             with valid.preserved():
