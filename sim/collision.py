@@ -15,6 +15,8 @@ from dataclasses import dataclass
 from collections import Counter
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
+import numpy as np
+
 Validity = Callable[[Sequence[float]], bool]
 
 
@@ -101,10 +103,6 @@ def self_collision_pairs(client: Any, robot: int, moving: frozenset[int]) -> tup
     return tuple(pairs)
 
 
-def _overlaps(a: Any, b: Any, m: float) -> bool:
-    return all(a[0][i] - m <= b[1][i] and b[0][i] - m <= a[1][i] for i in range(3))
-
-
 class ValidityFn:
     """Callable validity check over a fixed list of robot joints; counts its calls."""
 
@@ -142,6 +140,11 @@ class ValidityFn:
         )
         self.moving_col = tuple(sorted(self.moving_links & self.robot_links))
         self.self_pairs = self_collision_pairs(client, robot, self.moving_links)
+        # the broadphase of the robot against itself as array lookups: row k of the boxes is link _links[k]
+        self._links = tuple(sorted(self.robot_links))
+        row = {link: k for k, link in enumerate(self._links)}
+        self._pair_a = np.array([row[a] for a, _ in self.self_pairs], dtype=np.intp)
+        self._pair_b = np.array([row[b] for _, b in self.self_pairs], dtype=np.intp)
         self._bind()
 
     def _bind(self) -> None:
@@ -188,23 +191,31 @@ class ValidityFn:
         Broadphase first: link AABBs against the world (``getOverlappingObjects``) and against each
         other; exact distance queries only where boxes overlap.
         """
-        boxes = {link: self._aabb(self.robot, link) for link in self.robot_links}
+        listed = [self._aabb(self.robot, link) for link in self._links]
+        boxes = dict(zip(self._links, listed))
         for link in self.moving_col:
             if self._world_contact(self.robot, link, boxes[link]):
                 return True
+        box = np.asarray(listed)  # (links, 2, 3): each link's lower and upper corner
         for h in self.held:
             for hl in self._held_links[h.body]:
                 hb = self._aabb(h.body, hl)
                 if self._world_contact(h.body, hl, hb, self._held_ids):
                     return True
-                for link in self.robot_links - h.touching_links:
-                    if _overlaps(hb, boxes[link], self.margin) and self._closest(h.body, self.robot, self.margin, hl, link):
+                m = self.margin
+                near = np.all((box[:, 0] - m <= np.asarray(hb[1])) & (np.asarray(hb[0]) - m <= box[:, 1]), axis=1)
+                for k in np.flatnonzero(near):
+                    link = self._links[k]
+                    if link not in h.touching_links and self._closest(h.body, self.robot, m, hl, link):
                         self.last_hit = "self"
                         return True
-        for a, b in self.self_pairs:
-            if _overlaps(boxes[a], boxes[b], 0.0) and self._closest(self.robot, self.robot, 0.0, a, b):
-                self.last_hit = "self"
-                return True
+        if len(self.self_pairs):
+            lo, hi = box[:, 0], box[:, 1]
+            a, b = self._pair_a, self._pair_b
+            for k in np.flatnonzero(np.all((lo[a] <= hi[b]) & (lo[b] <= hi[a]), axis=1)):
+                if self._closest(self.robot, self.robot, 0.0, self.self_pairs[k][0], self.self_pairs[k][1]):
+                    self.last_hit = "self"
+                    return True
         return False
 
     def __call__(self, q: Sequence[float]) -> bool:
