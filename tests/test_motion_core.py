@@ -200,3 +200,30 @@ def test_a_start_a_hair_past_a_joint_limit_is_planned_from_and_one_far_past_is_s
         far = JointSpace(sp.names, (START[0] + 0.1, *sp.lower[1:]), sp.upper)
         off = plan_joints(far, valid, START, [GOAL], opts)
         assert not off.ok and off.status == "start_off_limits" and off.reason == "start outside the joint limits"
+
+
+def test_the_base_map_says_what_each_box_test_says() -> None:
+    """base_validity (the boxes laid out once, the turn taken once per pose) agrees with rect_hits_box pose by pose."""
+    import random
+
+    from stamp.planner.motion.floor import ARMS_CENTRE, ARMS_HALF, BASE_CLEARANCE, BASE_HALF, base_validity, rect_hits_box
+
+    rng = random.Random(4)
+
+    def box() -> tuple[float, float, float, float]:
+        x, y = rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)
+        return (x, y, x + rng.uniform(0.05, 0.8), y + rng.uniform(0.05, 0.8))
+
+    hits = 0
+    for _ in range(300):
+        low, tall = [box() for _ in range(rng.randint(0, 4))], [box() for _ in range(rng.randint(0, 2))]
+        valid = base_validity(low, tall=tall)
+        x, y, yaw = rng.uniform(-2.5, 2.5), rng.uniform(-2.5, 2.5), rng.uniform(-4.0, 4.0)
+        hx, hy = BASE_HALF[0] + BASE_CLEARANCE, BASE_HALF[1] + BASE_CLEARANCE
+        c, s = math.cos(yaw), math.sin(yaw)
+        arms = (x + ARMS_CENTRE[0] * c - ARMS_CENTRE[1] * s, y + ARMS_CENTRE[0] * s + ARMS_CENTRE[1] * c)
+        hit = (any(rect_hits_box(x, y, yaw, hx, hy, b) for b in low + tall)
+               or any(rect_hits_box(*arms, yaw, ARMS_HALF[0] + BASE_CLEARANCE, ARMS_HALF[1] + BASE_CLEARANCE, b) for b in tall))
+        hits += hit
+        assert valid((x, y, yaw)) == (not hit)
+    assert 30 < hits < 270  # both answers were asked for

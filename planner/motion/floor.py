@@ -111,6 +111,27 @@ def rect_hits_box(cx: float, cy: float, yaw: float, hx: float, hy: float, box: t
     return abs(-dx * sa + dy * ca) <= hy + bhx * abs(sa) + bhy * abs(ca)
 
 
+def _centred(boxes: Sequence[tuple[float, float, float, float]]) -> list[tuple[float, float, float, float]]:
+    """Boxes as (centre x, centre y, half x, half y)."""
+    return [((x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2, (y1 - y0) / 2) for x0, y0, x1, y1 in boxes]
+
+
+def _hits_any(cx: float, cy: float, ca: float, sa: float, hx: float, hy: float,
+              centred: Sequence[tuple[float, float, float, float]]) -> bool:
+    """:func:`rect_hits_box` over many boxes (given by :func:`_centred`), the rectangle's turn (cos, sin) taken once."""
+    aca, asa = abs(ca), abs(sa)
+    wx, wy = hx * aca + hy * asa, hx * asa + hy * aca
+    for bx, by, bhx, bhy in centred:
+        dx, dy = cx - bx, cy - by
+        if abs(dx) > wx + bhx or abs(dy) > wy + bhy:
+            continue
+        if abs(dx * ca + dy * sa) > hx + bhx * aca + bhy * asa:
+            continue
+        if abs(-dx * sa + dy * ca) <= hy + bhx * asa + bhy * aca:
+            return True
+    return False
+
+
 def base_validity(boxes: Sequence[tuple[float, float, float, float]], clearance: float = BASE_CLEARANCE,
                   tall: Sequence[tuple[float, float, float, float]] = ()) -> Callable[[Sequence[float]], bool]:
     """(x, y, yaw) -> the base rectangle, grown by ``clearance``, overlaps no box; nor do the robot's upper
@@ -118,16 +139,17 @@ def base_validity(boxes: Sequence[tuple[float, float, float, float]], clearance:
     leaf at their height)."""
     hx, hy = BASE_HALF[0] + clearance, BASE_HALF[1] + clearance
     (ox, oy), (ax, ay) = ARMS_CENTRE, ARMS_HALF
+    low, high = _centred(boxes), _centred(tall)
 
     def valid(q: Sequence[float]) -> bool:
         x, y, yaw = q[0], q[1], q[2]
-        if any(rect_hits_box(x, y, yaw, hx, hy, b) for b in boxes):
-            return False
-        if any(rect_hits_box(x, y, yaw, hx, hy, b) for b in tall):  # the torso and shoulders stand over the base
-            return False
         c, s = math.cos(yaw), math.sin(yaw)
+        if _hits_any(x, y, c, s, hx, hy, low):
+            return False
+        if _hits_any(x, y, c, s, hx, hy, high):  # the torso and shoulders stand over the base
+            return False
         cx, cy = x + ox * c - oy * s, y + ox * s + oy * c
-        return not any(rect_hits_box(cx, cy, yaw, ax + clearance, ay + clearance, b) for b in tall)
+        return not _hits_any(cx, cy, c, s, ax + clearance, ay + clearance, high)
 
     return valid
 
