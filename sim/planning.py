@@ -20,7 +20,7 @@ from stamp.sim.types import ARM_JOINTS, TOOL_LINKS, WAIST_JOINTS, HandGeometry, 
 
 MANY_SEEDS = 6  # the robot's seed postures each pose of ik_many starts from (besides the posture now)
 IK_SPREAD = 2  # spread seed postures tried after the given seeds and the current pose
-IK_STALLED_M = 0.03  # an IK seed still this far from the target after two rounds, and not closing in, is given up
+IK_STALLED_M = 0.03  # an IK seed still this far from the target after three rounds, and not closing in, is given up
 WAIST_REACH_M = 0.15  # the waist adds about this much to an arm's reach
 
 Config = tuple[float, ...]
@@ -138,7 +138,7 @@ class PlanningScene:
                     if r.reached(link, pos, orn, 0.003, math.radians(3.0)):
                         break
                     err = math.dist(r.link_pose(link)[0], pos)
-                    if it >= 1 and err > IK_STALLED_M and err > 0.8 * prev:
+                    if it >= 2 and err > IK_STALLED_M and err > 0.8 * prev:
                         break  # stuck well short of the target (a joint at its limit): this seed will not get there
                     prev = err
                 if r.reached(link, pos, orn, 0.01 if pos_tol is None else pos_tol, math.radians(10.0) if turn_tol is None else turn_tol):
