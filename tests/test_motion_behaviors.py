@@ -236,35 +236,3 @@ def test_a_load_carried_in_the_air_is_drawn_in_where_the_lift_has_no_room(cup_wo
         for st in steps:  # nothing raises it into the board
             z = [ctx.tool_pose_at("right_hand", st.trajectory.joint_names, qq)[0][2] for qq in st.trajectory.positions]
             assert max(z) <= p[2] + 0.12 + 0.01
-
-
-def test_a_pre_grasp_is_lined_up_on_its_approach_axis_where_that_line_is_free(cup_world):
-    """The approach plans to a point STAGE_M behind the pre-grasp and comes in on a straight line of the
-    tool (out of a shelf or a fridge the planner would search a narrow space); a line with something on
-    it is not offered."""
-    from stamp.planner.motion.approach import STAGE_M, _staged
-    from stamp.planner.motion.geometry import matrix_from_quat
-    from stamp.sim.planning import PlanningScene
-    from stamp.sim.types import ARM_JOINTS
-
-    w = cup_world
-    ctx = PlanningScene(w)
-    hand, names = "right_hand", ARM_JOINTS["right_hand"]
-    s = ctx.shoulder(hand)
-    target = (s[0] + 0.5, s[1], s[2] - 0.15)  # above the cup
-    q_pre = ctx.ik(hand, target, (0.0, 0.7071068, 0.0, 0.7071068))  # the tool's axis along +x
-    assert q_pre is not None
-    valid = ctx.validity(names)
-    line = _staged(ctx, hand, names, q_pre, valid)
-    assert line is not None and line[-1] == tuple(q_pre)
-    p_pre, q = ctx.tool_pose_at(hand, names, q_pre)
-    axis = matrix_from_quat(q)[:, 2]
-    assert axis[0] > 0.99
-    points = [np.asarray(ctx.tool_pose_at(hand, names, c)[0]) for c in line]
-    assert np.linalg.norm(points[0] - (np.asarray(p_pre) - STAGE_M * axis)) < 0.01
-    for p in points:  # on the axis, from behind the pre-grasp up to it
-        off = p - np.asarray(p_pre)
-        assert np.linalg.norm(off - np.dot(off, axis) * axis) < 0.01 and -STAGE_M - 0.01 <= np.dot(off, axis) <= 0.001
-    middle = tuple(np.asarray(p_pre) - 0.5 * STAGE_M * axis)
-    with ctx.moved({"obj_cup": (middle, (0.0, 0.0, 0.0, 1.0))}):
-        assert _staged(ctx, hand, names, q_pre, ctx.validity(names)) is None

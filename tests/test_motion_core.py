@@ -227,18 +227,3 @@ def test_the_base_map_says_what_each_box_test_says() -> None:
         hits += hit
         assert valid((x, y, yaw)) == (not hit)
     assert 30 < hits < 270  # both answers were asked for
-
-
-def test_a_straight_try_alone_takes_a_free_segment_and_samples_nothing_past_a_blocked_one(scene):
-    from stamp.planner.motion.ompl_backend import straight_joints
-
-    c, robot, wall = scene
-    valid = make_body_validity_fn(c, robot, JOINTS, [wall])
-    near = (-1.0, 0.5, 0.1, -1.1, 0.0, 0.8, 0.0)
-    with valid.preserved():
-        free = straight_joints(_space(c, robot), valid, START, near, PlanOptions())
-        assert free.ok and free.status == "straight" and free.path == (START, near)
-        assert free.checks == plan_joints(_space(c, robot), valid, START, [near], PlanOptions()).checks
-        blocked = straight_joints(_space(c, robot), valid, START, GOAL, PlanOptions())
-        assert not blocked.ok and blocked.status == "blocked" and blocked.path == ()
-        assert blocked.checks < 60  # the segment's checks, cut short at the wall; no sampling after it

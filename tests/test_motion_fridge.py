@@ -211,7 +211,7 @@ def test_milk_on_the_tray_then_the_tray_by_its_handle_to_the_person(fridge):
                           world_view(w))
     assert offer_in_reach(bm.ctx, offer, "right_hand")
     here, goal = w.robot.base_pose(), offer.goal_position.xyz
-    for f in (0.5, 0.4):  # the base half as far from the person's held-out hand, and nearer
+    for f in (0.6, 0.5):  # the base 40 and 50% nearer the person's held-out hand
         near = (goal[0] + (here[0] - goal[0]) * f, goal[1] + (here[1] - goal[1]) * f, here[2])
         with bm.ctx.assume(BASE_JOINTS, near, {}):
             assert not offer_in_reach(bm.ctx, offer, "right_hand"), f"the offer at {f} meets the robot"

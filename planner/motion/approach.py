@@ -5,10 +5,8 @@ The pick is stance (where the base stands) x grasp x IK x the last straight stre
 lifting with the object attached (or, for a door's handle, the door's swing). Grasps come from the
 sampler over the target's holdable affordance boxes (:func:`stamp.planner.motion.samplers.grasps`), the
 most natural first; each pre-grasp pose may have several IK solutions. The first candidate whose
-whole pick is free, and whose pre-grasp has a free straight line of the tool into it from STAGE_M
-further back, is planned to with OMPL (to the pre-grasp or the line's start, the line after it);
-candidates with no such line are planned to after them. When none is reached, the failure says why
-as data: out of reach, or blocked (and by what), for the task planner's rules to act on.
+whole pick is free is planned to with OMPL. When none is, the failure says why as data: out of
+reach, or blocked (and by what), for the task planner's rules to act on.
 """
 
 from __future__ import annotations
@@ -31,10 +29,8 @@ from stamp.planner.motion.results import (BLOCKED, GOAL_COLLISION, NO_IK, NO_PAT
                                     Recorder, Step)
 from stamp.planner.motion.samplers import Grasp, grasps
 from stamp.planner.motion.skills import (ARM_SPEED, LIFT_M, PREGRASP_M, SLOW, arm_joints, cartesian_path, check_segments,
-                                   ik_solutions, lift_blocked, lift_rises, open_close_hand_step, plan_path, pose_chain, retreat, riders, straight_path, support_surfaces,
-                                   supports_of, timed, touching)
+                                   ik_solutions, lift_blocked, lift_rises, open_close_hand_step, plan_path, pose_chain, retreat, riders, support_surfaces, supports_of, timed, touching)
 
-STAGE_M = 0.2  # a pre-grasp is first lined up this much further back along its approach axis (out of a shelf, a fridge)
 TIGHT_M = 0.015  # an open hand this near something starts by backing out of it (the planner would search a narrow passage)
 MAX_GRASPS = 36  # grasp candidates tried per joint group (arm, arm and waist)
 GRASP_BUDGET = 8000  # collision checks the grasp search may spend, OMPL's included
@@ -194,18 +190,6 @@ def _pick_checks(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, obj: ObjectMsg, 
     return final, grasp
 
 
-def _staged(ctx: Ctx, hand: str, names: tuple[str, ...], q_pre: tuple[float, ...], valid: Any) -> list[tuple[float, ...]] | None:
-    """The straight line into the pre-grasp at ``q_pre`` from STAGE_M further back along its approach axis, if
-    it is free: a query to the line's start (most often out in the open) and the line, instead of a
-    query into the narrow space round the object itself."""
-    pose = ctx.tool_pose_at(hand, names, q_pre)
-    back = (tuple(np.asarray(pose[0]) - matrix_from_quat(pose[1])[:, 2] * STAGE_M), pose[1])
-    line = cartesian_path(ctx, hand, names, q_pre, pose, back, n=6, use_waist=len(names) > len(arm_joints(hand)))
-    if line is None or not check_segments(valid, line):
-        return None
-    return line[::-1]
-
-
 def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool = False) -> MotionResult:
     """Move the open gripper to a grasp of the target whose whole pick (or door swing) is free."""
     rec = Recorder("ApproachToObject", opts, budget=GRASP_BUDGET)
@@ -244,14 +228,6 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
         with ctx.assume(names, start, {}):
             strict = rec.watch(ctx.validity(names))
             touch = rec.watch(_touching(ctx, msg, obj, names))
-            later: list[tuple[Grasp, tuple[float, ...], Any]] = []  # whole picks with no free line in: planned to last
-
-            def done(g: Grasp, got: Any, path: Sequence[tuple[float, ...]]) -> MotionResult:
-                final, grasp = got
-                steps = [*first, timed(ctx, names, path, slow=ARM_SPEED), timed(ctx, names, final, slow=SLOW)]
-                return rec.done(steps, grasp=(tuple(float(v) for v in grasp[0]), tuple(grasp[1])), joints=names,
-                                part=g.part, waist=waist)
-
             for g in cands.first(MAX_GRASPS):
                 if rec.over_budget():
                     break
@@ -271,39 +247,17 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
                     if isinstance(got, str):
                         reason = got if got != NO_IK or reason == NO_IK else reason
                         continue
-                    if baseline:  # the plain comparison: a query into each pre-grasp in turn
-                        if (res := plan_path(ctx, rec, names, strict, start, [q_pre])).ok:
-                            return done(g, got, res.path)
-                        reason = res.reason or NO_PATH
-                        rec.reject("no path to the pre-grasp")
-                        continue
-                    line = _staged(ctx, hand, names, q_pre, strict)
-                    if line is None:
-                        if (res := straight_path(ctx, rec, names, strict, start, q_pre)).ok:
-                            return done(g, got, res.path)
-                        later.append((g, q_pre, got))  # (the planner's query for it begins with this straight try)
-                        continue
-                    # the pre-grasp or the start of the line into it: a straight way to either first, else
-                    # the planner towards both
-                    res = plan_path(ctx, rec, names, strict, start, [q_pre, line[0]])
+                    res = plan_path(ctx, rec, names, strict, start, [q_pre])
                     if not res.ok:
                         reason = res.reason or NO_PATH
                         rec.reject("no path to the pre-grasp")
                         continue
-                    if math.dist(res.path[-1], q_pre) < math.dist(res.path[-1], line[0]):  # it went to the pre-grasp
-                        return done(g, got, res.path)
-                    return done(g, got, [*res.path, *line[1:]])
+                    final, grasp = got
+                    steps = [*first, timed(ctx, names, res.path, slow=ARM_SPEED), timed(ctx, names, final, slow=SLOW)]
+                    return rec.done(steps, grasp=(tuple(float(v) for v in grasp[0]), tuple(grasp[1])), joints=names,
+                                    part=g.part, waist=waist)
                 if not solved:
                     rec.reject("no IK for the pre-grasp")
-            for g, q_pre, got in later:  # no free line in: a query into the pre-grasp itself
-                if rec.over_budget():
-                    break
-                res = plan_path(ctx, rec, names, strict, start, [q_pre])
-                if not res.ok:
-                    reason = res.reason or NO_PATH
-                    rec.reject("no path to the pre-grasp")
-                    continue
-                return done(g, got, res.path)
     kind = {NO_IK: UNREACHABLE, GOAL_COLLISION: BLOCKED}.get(reason, NO_WAY)
     if not reachable:
         kind, reason = UNREACHABLE, NO_IK

@@ -166,18 +166,6 @@ def _simplify(ss: og.SimpleSetup, path: og.PathGeometric, how: str, budget: floa
         ps.ropeShortcutPath(path)
 
 
-def straight_joints(space: JointSpace, valid: Validity, start: Sequence[float], goal: Sequence[float], opts: PlanOptions) -> PathResult:
-    """The straight joint segment ``start`` -> ``goal`` if it is free, checked as :func:`plan_joints` checks its
-    straight try (status "straight"), with no sampling after it (status "blocked" when it is not free)."""
-    t0 = time.perf_counter()
-    a, g = tuple(float(v) for v in start), tuple(float(v) for v in goal)
-    counted = [2]
-    if not (valid(a) and valid(g)):
-        return PathResult(False, (), time.perf_counter() - t0, "blocked", 2)
-    ok = _check_straight(valid, a, g, opts.resolution * space.extent, counted)
-    return PathResult(ok, (a, g) if ok else (), time.perf_counter() - t0, "straight" if ok else "blocked", counted[0])
-
-
 def plan_joints(
     space: JointSpace, valid: Validity, start: Sequence[float], goals: Sequence[Sequence[float]], opts: PlanOptions
 ) -> PathResult:

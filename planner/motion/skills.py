@@ -17,7 +17,7 @@ import numpy as np
 from stamp.planner.motion.context import Ctx
 from stamp.planner.motion.geometry import lerp, matrix_from_quat, matrix_of, quat_from_matrix, rpy_of, slerp
 from stamp.planner.motion.message import BehaviorMessage, ObjectMsg, Pose6D
-from stamp.planner.motion.ompl_backend import JointSpace, PathResult, plan_joints, straight_joints
+from stamp.planner.motion.ompl_backend import JointSpace, PathResult, plan_joints
 from stamp.planner.motion.results import Recorder, Step
 from stamp.planner.motion.timing import time_parameterize
 from stamp.sim.types import ARM_JOINTS, WAIST_JOINTS
@@ -60,12 +60,6 @@ def plan_path(ctx: Ctx, rec: Recorder, names: Sequence[str], valid: Any, start: 
     seeded = replace(rec.opts, seed=rec.opts.seed * 101 + len(rec.queries))
     with valid.preserved():
         return rec.add(plan_joints(joint_space(ctx, names), valid, start, goals, seeded), valid)
-
-
-def straight_path(ctx: Ctx, rec: Recorder, names: Sequence[str], valid: Any, start: Config, goal: Config) -> PathResult:
-    """The straight joint segment start -> goal if free (no sampling), recorded as a query."""
-    with valid.preserved():
-        return rec.add(straight_joints(joint_space(ctx, names), valid, start, goal, rec.opts), valid)
 
 
 def check_segments(valid: Any, path: Sequence[Config], step: float = 0.01) -> bool:
