@@ -19,7 +19,6 @@ import numpy as np
 SOLVE_ITERATIONS = 40  # damped-least-squares steps for a batch (a reachable pose converges in about 10-25)
 DAMPING = 0.05  # lambda of the damped least squares (rad / m of the error)
 MAX_STEP_RAD = 0.4  # largest joint change of one step
-CLAMP_EVERY = 1  # steps between clamping onto the joint limits (clamped every step, a joint at its limit holds the rest back)
 CONVERGED_M = 0.003  # a pose is solved within this (and CONVERGED_RAD): the stricter tolerances of the single IK
 CONVERGED_RAD = math.radians(3.0)
 
@@ -109,8 +108,7 @@ class Chain:
         live = np.arange(P * S)
         eye = np.eye(6 if turn else 3) * DAMPING ** 2
         root = self.link_frame(self.root)
-        total = SOLVE_ITERATIONS if iterations is None else iterations
-        for it in range(total):
+        for _ in range(SOLVE_ITERATIONS if iterations is None else iterations):
             if live.size == 0:
                 break
             qa = q[live]
@@ -130,12 +128,11 @@ class Chain:
             big = np.abs(step).max(axis=1, keepdims=True)
             step *= np.minimum(1.0, MAX_STEP_RAD / np.maximum(big, 1e-12))
             step[done] = 0.0
-            qa = qa + step
-            if (it + 1) % CLAMP_EVERY == 0 or it + 1 == total:
-                qa = np.clip(qa, self.lower, self.upper)
-            q[live] = qa
+            # clamped onto the limits every step (clamped only every few steps, as PyBullet's rounds do, more
+            # poses end short of their solution here)
+            q[live] = np.clip(qa + step, self.lower, self.upper)
             live = live[~done]
-        np.clip(q, self.lower, self.upper, out=q)
+        np.clip(q, self.lower, self.upper, out=q)  # (a seed a hair past a limit, solved as it was)
         _, _, tp, tr = self.forward(root, q)
         dist = np.linalg.norm(pos - tp, axis=1)
         angle = _rotation_error(rot, tr)[1] if turn else np.zeros(P * S)
