@@ -16,6 +16,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from stamp.sim import bullet
+
 SOLVE_ITERATIONS = 40  # damped-least-squares steps for a batch (a reachable pose converges in about 10-25)
 DAMPING = 0.05  # lambda of the damped least squares (rad / m of the error)
 MAX_STEP_RAD = 0.4  # largest joint change of one step
@@ -24,10 +26,7 @@ CONVERGED_RAD = math.radians(3.0)
 
 
 def _mat(q: Sequence[float]) -> np.ndarray:
-    x, y, z, w = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return np.reshape(bullet.pb.getMatrixFromQuaternion(q), (3, 3))
 
 
 def _skew(a: np.ndarray) -> np.ndarray:
@@ -123,8 +122,8 @@ class Chain:
                 jac = np.concatenate([jac, axes], 2)
             else:
                 err = err_p
-            jt = jac  # (B, n, m): the transposed Jacobian
-            step = (jt @ np.linalg.solve(np.transpose(jt, (0, 2, 1)) @ jt + eye, err[..., None]))[..., 0]
+            # jac is (B, n, m), the Jacobian transposed: the step is J^T (J J^T + damping^2 I)^-1 err
+            step = (jac @ np.linalg.solve(np.transpose(jac, (0, 2, 1)) @ jac + eye, err[..., None]))[..., 0]
             big = np.abs(step).max(axis=1, keepdims=True)
             step *= np.minimum(1.0, MAX_STEP_RAD / np.maximum(big, 1e-12))
             step[done] = 0.0

@@ -26,6 +26,15 @@ WAIST_REACH_M = 0.15  # the waist adds about this much to an arm's reach
 Config = tuple[float, ...]
 
 
+def _distinct(seeds: Sequence[Config]) -> list[Config]:
+    """The seeds without repeats, in order: a seed met before ends where it did (the solvers are deterministic)."""
+    out: list[Config] = []
+    for s in seeds:
+        if not any(max(abs(a - b) for a, b in zip(s, t)) < 1e-9 for t in out):
+            out.append(tuple(s))
+    return out
+
+
 class PlanningScene:
     """Kinematic and collision queries on a world's robot, for planning (no physics steps).
 
@@ -119,11 +128,8 @@ class PlanningScene:
         link = r.tool_link(hand)
         # the given seeds, the posture now, the home posture (arms forward-down: where most grasps start
         # from), then (unless quick) a few spread postures
-        tries: list[Config] = []
-        for s in [*[tuple(s)[-len(chain):] for s in seeds if len(s) >= len(chain)], r.joint_positions(chain),
-                  *r.builtin_seeds(chain)[:1 if quick else 1 + IK_SPREAD + (2 if avoid else 0)]]:
-            if not any(max(abs(a - b) for a, b in zip(s, t)) < 1e-9 for t in tries):
-                tries.append(s)  # a seed met before ends where it did (the solver is deterministic)
+        tries = _distinct([*[tuple(s)[-len(chain):] for s in seeds if len(s) >= len(chain)], r.joint_positions(chain),
+                           *r.builtin_seeds(chain)[:1 if quick else 1 + IK_SPREAD + (2 if avoid else 0)]])
         try:
             for seed in tries:
                 r.set_joint_positions(chain, seed)
@@ -169,10 +175,7 @@ class PlanningScene:
         limit = self.reach(hand) + (WAIST_REACH_M if use_waist else 0.0)
         shoulder = self.shoulder(hand)
         within = [k for k, (p, _) in enumerate(poses) if math.dist(shoulder, p) <= limit]
-        seeds: list[Config] = []
-        for s in [r.joint_positions(chain), *r.builtin_seeds(chain)[:MANY_SEEDS]]:
-            if not any(max(abs(a - b) for a, b in zip(s, t)) < 1e-9 for t in seeds):
-                seeds.append(s)
+        seeds = _distinct([r.joint_positions(chain), *r.builtin_seeds(chain)[:MANY_SEEDS]])
         saved = r.joint_positions(chain)
         link = r.tool_link(hand)
         ptol = 0.01 if pos_tol is None else pos_tol
