@@ -132,12 +132,19 @@ class Robot:
     # --- state ----------------------------------------------------------------------------------
     def joint_positions(self, names: Sequence[str]) -> tuple[float, ...]:
         """Current positions of the named joints."""
-        return tuple(float(self.c.getJointState(self.id, self.joint_index[n])[0]) for n in names)
+        if not names:
+            return ()
+        return tuple(float(s[0]) for s in self.c.getJointStates(self.id, [self.joint_index[n] for n in names]))
 
     def set_joint_positions(self, names: Sequence[str], values: Sequence[float]) -> None:
         """Teleport the named joints (no physics; for planning probes and set-up)."""
-        for n, v in zip(names, values, strict=True):
-            self.c.resetJointState(self.id, self.joint_index[n], float(v), 0.0)
+        if len(names) != len(values):
+            raise ValueError(f"{len(names)} joints, {len(values)} values")
+        if not names:
+            return
+        # one call for all: resetting joints one by one costs ~20 us each
+        self.c.resetJointStatesMultiDof(self.id, [self.joint_index[n] for n in names], [[float(v)] for v in values],
+                                        targetVelocities=[[0.0]] * len(names))
 
     def hold_current(self, names: Sequence[str] | None = None) -> None:
         """Position motors that hold the named (default: all movable) joints where they are."""
