@@ -22,8 +22,13 @@ MANY_SEEDS = 6  # the robot's seed postures each pose of ik_many starts from (be
 IK_SPREAD = 2  # spread seed postures tried after the given seeds and the current pose
 IK_STALLED_M = 0.03  # an IK seed still this far from the target after three rounds, and not closing in, is given up
 WAIST_REACH_M = 0.15  # the waist adds about this much to an arm's reach
+IK_MEMO = 4096  # IK answers a scene keeps (then it starts afresh): planning asks the same pose from the same posture often
 
 Config = tuple[float, ...]
+
+
+def _floats(v: Sequence[float]) -> Config:
+    return tuple(float(x) for x in v)
 
 
 def _distinct(seeds: Sequence[Config]) -> list[Config]:
@@ -47,8 +52,11 @@ class PlanningScene:
         self.judge = judge  # poses -> the states the rules infer with objects there (None: no knowledge to ask)
         self._assumed: dict[str, str] = {}
         self._reaches: dict[str, float] = {}
+        self._wrists: dict[str, tuple[float, Config]] = {}
         self._hands: dict[str, HandGeometry] = {}
         self._chains: dict[tuple[str, bool], Chain] = {}
+        self._ik_memo: dict[tuple[Any, ...], Config | None] = {}
+        self.ik_memo_hits = 0
 
     # --- joints ---------------------------------------------------------------------------------
     def joint_positions(self, names: Sequence[str]) -> Config:
@@ -91,13 +99,43 @@ class PlanningScene:
 
     def reach(self, hand: str) -> float:
         """How far the tool point gets from the shoulder (the arm straight)."""
-        if hand not in self._reaches:
+        self._arm_lengths(hand)
+        return self._reaches[hand]
+
+    def _arm_lengths(self, hand: str) -> tuple[float, Config]:
+        """The tool's reach from the shoulder and the wrist's (the last arm joint's origin), the arm
+        straight, and where the wrist is in the tool's frame (fixed: nothing moves between them)."""
+        if hand not in self._wrists:
             names = ARM_JOINTS[hand]
             saved = self.robot.joint_positions(names)
             self.robot.set_joint_positions(names, [0.0] * len(names))  # the arm hangs straight: full length
-            self._reaches[hand] = math.dist(self.shoulder(hand), self.world.tool_pose(hand)[0]) + 0.02
-            self.robot.set_joint_positions(names, saved)
-        return self._reaches[hand]
+            try:
+                shoulder = self.shoulder(hand)
+                tp, tq = self.world.tool_pose(hand)
+                self._reaches[hand] = math.dist(shoulder, tp) + 0.02
+                wrist = self.robot.link_pose(self.robot.joint_index[names[-1]])[0]
+                at = bullet.multiply(*bullet.invert(tp, tq), wrist, (0.0, 0.0, 0.0, 1.0))[0]
+                self._wrists[hand] = (math.dist(shoulder, wrist) + 0.005, tuple(at))
+            finally:
+                self.robot.set_joint_positions(names, saved)
+        return self._wrists[hand]
+
+    def beyond_reach(self, hand: str, pos: Sequence[float], orn: Sequence[float] | None, use_waist: bool = False,
+                     turn_tol: float | None = None, pos_tol: float | None = None) -> bool:
+        """Whether the tool cannot be put at the pose within the tolerances: the tool point beyond the arm's
+        reach (with the waist: beyond what it adds, about), or, for a pose with a turn and the waist as it
+        is, the wrist it implies beyond the wrist's reach. The wrist test is exact: it turns down no pose
+        that has an answer (a pose it passes may still have none)."""
+        shoulder = self.shoulder(hand)
+        if math.dist(shoulder, pos) > self.reach(hand) + (WAIST_REACH_M if use_waist else 0.0):
+            return True
+        if orn is None or use_waist:
+            return False
+        wrist_reach, at = self._arm_lengths(hand)
+        wrist = bullet.multiply(tuple(pos), tuple(orn), at, (0.0, 0.0, 0.0, 1.0))[0]
+        # a tool within pos_tol and turn_tol of the pose has its wrist within this of ``wrist``
+        slack = (0.01 if pos_tol is None else pos_tol) + math.hypot(*at) * (math.radians(10.0) if turn_tol is None else turn_tol)
+        return math.dist(shoulder, wrist) > wrist_reach + slack
 
     def hand_geometry(self, hand: str) -> HandGeometry:
         """The gripper's palm and open finger pads in its tool frame (read off the robot model once)."""
@@ -117,8 +155,27 @@ class PlanningScene:
         (every joint) of one in ``avoid`` is passed over: the caller wants another solution.
         """
         chain = (list(WAIST_JOINTS) if use_waist else []) + list(ARM_JOINTS[hand])
-        if math.dist(self.shoulder(hand), pos) > self.reach(hand) + (WAIST_REACH_M if use_waist else 0.0):
+        if self.beyond_reach(hand, pos, orn, use_waist, turn_tol, pos_tol):
             return None
+        r = self.robot
+        c = self.world.client
+        movable = r.movable
+        # IK is kinematics alone: the same question from the same posture of the whole robot (base and
+        # every joint) has the same answer. Look-aheads ask it again for each scene they imagine.
+        memo = (hand, _floats(pos), None if orn is None else _floats(orn), tuple(_floats(s) for s in seeds), use_waist,
+                quick, tuple(_floats(a) for a in avoid), turn_tol, pos_tol, r.joint_positions(movable),
+                c.getBasePositionAndOrientation(r.id))
+        if memo in self._ik_memo:
+            self.ik_memo_hits += 1
+            return self._ik_memo[memo]
+        if len(self._ik_memo) >= IK_MEMO:
+            self._ik_memo.clear()
+        self._ik_memo[memo] = q = self._solve_ik(hand, chain, pos, orn, seeds, quick, avoid, turn_tol, pos_tol)
+        return q
+
+    def _solve_ik(self, hand: str, chain: list[str], pos: Sequence[float], orn: Sequence[float] | None,
+                  seeds: Sequence[Sequence[float]], quick: bool, avoid: Sequence[Sequence[float]],
+                  turn_tol: float | None, pos_tol: float | None) -> Config | None:
         r = self.robot
         c = self.world.client
         movable = r.movable
@@ -172,9 +229,7 @@ class PlanningScene:
                                       [lo for lo, _ in lims], [hi for _, hi in lims])
         model = self._chains[key]
         out: list[Config | None] = [None] * len(poses)
-        limit = self.reach(hand) + (WAIST_REACH_M if use_waist else 0.0)
-        shoulder = self.shoulder(hand)
-        within = [k for k, (p, _) in enumerate(poses) if math.dist(shoulder, p) <= limit]
+        within = [k for k, (p, o) in enumerate(poses) if not self.beyond_reach(hand, p, o, use_waist, turn_tol, pos_tol)]
         seeds = _distinct([r.joint_positions(chain), *r.builtin_seeds(chain)[:MANY_SEEDS]])
         saved = r.joint_positions(chain)
         link = r.tool_link(hand)

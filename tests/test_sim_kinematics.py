@@ -91,3 +91,40 @@ def test_poses_of_a_position_alone_and_poses_with_a_turn_go_together() -> None:
         assert all(a is not None and len(a) == 8 for a in answers)
         assert math.dist(_tool_pose_at(world, "left_hand", names, answers[0])[0], lifted) <= 0.005
         assert ctx.ik_many("left_hand", []) == []
+
+
+def test_the_wrist_test_turns_down_no_pose_the_arm_can_take_and_a_far_wrist_has_no_answer() -> None:
+    with World(spec("cup_table"), seed=0) as world:
+        ctx = PlanningScene(world)
+        for hand in ARM_JOINTS:
+            names = list(ARM_JOINTS[hand])
+            lo, hi = ctx.limits(names)
+            rng = np.random.default_rng(7)
+            for q in rng.uniform(lo, hi, (300, len(names))):  # every pose the arm takes passes, at no tolerance
+                p, o = _tool_pose_at(world, hand, names, q)
+                assert not ctx.beyond_reach(hand, p, o, turn_tol=0.0, pos_tol=0.0)
+        # the tool point within reach, but pointing at the shoulder side-on: its wrist would be past the wrist's reach
+        shoulder = ctx.shoulder("right_hand")
+        p = (shoulder[0] + ctx.reach("right_hand") - 0.04, shoulder[1], shoulder[2])
+        side = (0.0, math.sin(math.pi / 4), 0.0, math.cos(math.pi / 4))  # the approach axis along world x
+        sideways = (0.0, 0.0, 0.0, 1.0)  # the approach axis up, across the arm's line
+        assert not ctx.beyond_reach("right_hand", p, side)
+        assert ctx.beyond_reach("right_hand", p, sideways)
+        assert ctx.ik("right_hand", p, sideways) is None
+        names = list(ARM_JOINTS["right_hand"])
+        assert ctx._solve_ik("right_hand", names, p, sideways, (), False, (), None, None) is None  # the solver finds none either
+
+
+def test_the_same_ik_question_from_the_same_posture_is_answered_once() -> None:
+    with World(spec("cup_table"), seed=0) as world:
+        ctx = PlanningScene(world)
+        names = list(ARM_JOINTS["right_hand"])
+        p, o = _tool_pose_at(world, "right_hand", names, np.asarray(ctx.home(names)) + 0.2)
+        first = ctx.ik("right_hand", p, o)
+        assert first is not None and ctx.ik_memo_hits == 0
+        assert ctx.ik("right_hand", p, o) == first and ctx.ik_memo_hits == 1
+        world.set_joint_positions(BASE_JOINTS, (0.05, 0.0, 0.1))  # the base moved: asked afresh
+        moved = ctx.ik("right_hand", p, o)
+        assert ctx.ik_memo_hits == 1
+        fresh = PlanningScene(world).ik("right_hand", p, o)
+        assert moved == fresh
