@@ -22,7 +22,7 @@ MANY_SEEDS = 6  # the robot's seed postures each pose of ik_many starts from (be
 IK_SPREAD = 2  # spread seed postures tried after the given seeds and the current pose
 IK_STALLED_M = 0.03  # an IK seed still this far from the target after three rounds, and not closing in, is given up
 WAIST_REACH_M = 0.15  # the waist adds about this much to an arm's reach
-IK_MEMO = 4096  # IK answers a scene keeps (then it starts afresh): planning asks the same pose from the same posture often
+IK_MEMO = 8192  # IK seeds' ends a scene keeps (then it starts afresh): planning asks the same pose from the same posture often
 
 Config = tuple[float, ...]
 
@@ -55,7 +55,7 @@ class PlanningScene:
         self._wrists: dict[str, tuple[float, Config]] = {}
         self._hands: dict[str, HandGeometry] = {}
         self._chains: dict[tuple[str, bool], Chain] = {}
-        self._ik_memo: dict[tuple[Any, ...], Config | None] = {}
+        self._ik_memo: dict[tuple[Any, ...], tuple[Config, tuple[Any, Any]]] = {}
         self.ik_memo_hits = 0
 
     # --- joints ---------------------------------------------------------------------------------
@@ -157,21 +157,7 @@ class PlanningScene:
         chain = (list(WAIST_JOINTS) if use_waist else []) + list(ARM_JOINTS[hand])
         if self.beyond_reach(hand, pos, orn, use_waist, turn_tol, pos_tol):
             return None
-        r = self.robot
-        c = self.world.client
-        movable = r.movable
-        # IK is kinematics alone: the same question from the same posture of the whole robot (base and
-        # every joint) has the same answer. Look-aheads ask it again for each scene they imagine.
-        memo = (hand, _floats(pos), None if orn is None else _floats(orn), tuple(_floats(s) for s in seeds), use_waist,
-                quick, tuple(_floats(a) for a in avoid), turn_tol, pos_tol, r.joint_positions(movable),
-                c.getBasePositionAndOrientation(r.id))
-        if memo in self._ik_memo:
-            self.ik_memo_hits += 1
-            return self._ik_memo[memo]
-        if len(self._ik_memo) >= IK_MEMO:
-            self._ik_memo.clear()
-        self._ik_memo[memo] = q = self._solve_ik(hand, chain, pos, orn, seeds, quick, avoid, turn_tol, pos_tol)
-        return q
+        return self._solve_ik(hand, chain, pos, orn, seeds, quick, avoid, turn_tol, pos_tol)
 
     def _solve_ik(self, hand: str, chain: list[str], pos: Sequence[float], orn: Sequence[float] | None,
                   seeds: Sequence[Sequence[float]], quick: bool, avoid: Sequence[Sequence[float]],
@@ -183,35 +169,61 @@ class PlanningScene:
         col = {n: k for k, n in enumerate(movable)}
         saved = r.joint_positions(chain)  # IK itself moves no joint; only the chain is set while solving
         link = r.tool_link(hand)
+        ptol = 0.01 if pos_tol is None else pos_tol
+        ttol = math.radians(10.0) if turn_tol is None else turn_tol
+        # IK is kinematics alone: from the same seed, with the rest of the robot (base, other joints) posed
+        # the same, a pose ends where it ended before. Look-aheads ask again for each scene they imagine,
+        # and a quick try's seeds come again in the full one.
+        in_chain = set(chain)
+        rest = (tuple(v for n, v in zip(movable, r.joint_positions(movable)) if n not in in_chain),
+                c.getBasePositionAndOrientation(r.id))
+        target = (hand, len(chain), _floats(pos), None if orn is None else _floats(orn))
         # the given seeds, the posture now, the home posture (arms forward-down: where most grasps start
         # from), then (unless quick) a few spread postures
-        tries = _distinct([*[tuple(s)[-len(chain):] for s in seeds if len(s) >= len(chain)], r.joint_positions(chain),
+        tries = _distinct([*[tuple(s)[-len(chain):] for s in seeds if len(s) >= len(chain)], saved,
                            *r.builtin_seeds(chain)[:1 if quick else 1 + IK_SPREAD + (2 if avoid else 0)]])
         try:
             for seed in tries:
-                r.set_joint_positions(chain, seed)
-                prev = math.inf
-                for it in range(8):
-                    # no null-space limits: with them PyBullet pulls toward restPoses and stalls short of the target
-                    kw: dict[str, Any] = dict(jointDamping=damping, maxNumIterations=60, residualThreshold=1e-5)
-                    args = (r.id, link, list(pos)) + ((list(orn),) if orn is not None else ())
-                    sol = c.calculateInverseKinematics(*args, **kw)
-                    q = tuple(min(max(sol[col[n]], r.limits[n][0]), r.limits[n][1]) for n in chain)
-                    r.set_joint_positions(chain, q)
-                    if r.reached(link, pos, orn, 0.003, math.radians(3.0)):
-                        break
-                    err = math.dist(r.link_pose(link)[0], pos)
-                    if it >= 2 and err > IK_STALLED_M and err > 0.8 * prev:
-                        break  # stuck well short of the target (a joint at its limit): this seed will not get there
-                    prev = err
-                if r.reached(link, pos, orn, 0.01 if pos_tol is None else pos_tol, math.radians(10.0) if turn_tol is None else turn_tol):
-                    q = r.joint_positions(chain)
+                key = (target, _floats(seed), rest)
+                end = self._ik_memo.get(key)
+                if end is None:
+                    end = self._from_seed(chain, link, pos, orn, seed, damping, col)
+                    if len(self._ik_memo) >= IK_MEMO:
+                        self._ik_memo.clear()
+                    self._ik_memo[key] = end
+                else:
+                    self.ik_memo_hits += 1
+                q, (p, o) = end
+                if math.dist(p, pos) <= ptol and (orn is None or 2.0 * math.acos(min(1.0, abs(sum(x * y for x, y in zip(o, orn))))) <= ttol):
                     if any(max(abs(a - b) for a, b in zip(q, f)) <= 0.35 for f in avoid):
                         continue
                     return q
             return None
         finally:
             r.set_joint_positions(chain, saved)
+
+    def _from_seed(self, chain: list[str], link: int, pos: Sequence[float], orn: Sequence[float] | None, seed: Config,
+                   damping: list[float], col: dict[str, int]) -> tuple[Config, tuple[Any, Any]]:
+        """Where PyBullet's IK takes the chain from ``seed`` (rounds of 60 iterations until within 3 mm and 3
+        degrees, or stalled), and the tool link's pose there."""
+        r = self.robot
+        c = self.world.client
+        r.set_joint_positions(chain, seed)
+        prev = math.inf
+        for it in range(8):
+            # no null-space limits: with them PyBullet pulls toward restPoses and stalls short of the target
+            kw: dict[str, Any] = dict(jointDamping=damping, maxNumIterations=60, residualThreshold=1e-5)
+            args = (r.id, link, list(pos)) + ((list(orn),) if orn is not None else ())
+            sol = c.calculateInverseKinematics(*args, **kw)
+            q = tuple(min(max(sol[col[n]], r.limits[n][0]), r.limits[n][1]) for n in chain)
+            r.set_joint_positions(chain, q)
+            if r.reached(link, pos, orn, 0.003, math.radians(3.0)):
+                break
+            err = math.dist(r.link_pose(link)[0], pos)
+            if it >= 2 and err > IK_STALLED_M and err > 0.8 * prev:
+                break  # stuck well short of the target (a joint at its limit): this seed will not get there
+            prev = err
+        return r.joint_positions(chain), r.link_pose(link)
 
     def ik_many(self, hand: str, poses: Sequence[tuple[Sequence[float], Sequence[float] | None]], use_waist: bool = False,
                 turn_tol: float | None = None, pos_tol: float | None = None) -> list[Config | None]:

@@ -115,16 +115,25 @@ def test_the_wrist_test_turns_down_no_pose_the_arm_can_take_and_a_far_wrist_has_
         assert ctx._solve_ik("right_hand", names, p, sideways, (), False, (), None, None) is None  # the solver finds none either
 
 
-def test_the_same_ik_question_from_the_same_posture_is_answered_once() -> None:
+def test_a_seed_asked_again_from_the_same_posture_is_not_solved_again() -> None:
     with World(spec("cup_table"), seed=0) as world:
         ctx = PlanningScene(world)
         names = list(ARM_JOINTS["right_hand"])
         p, o = _tool_pose_at(world, "right_hand", names, np.asarray(ctx.home(names)) + 0.2)
         first = ctx.ik("right_hand", p, o)
         assert first is not None and ctx.ik_memo_hits == 0
-        assert ctx.ik("right_hand", p, o) == first and ctx.ik_memo_hits == 1
-        world.set_joint_positions(BASE_JOINTS, (0.05, 0.0, 0.1))  # the base moved: asked afresh
+        assert ctx.ik("right_hand", p, o) == first and ctx.ik_memo_hits > 0
+        # a pose the wrist cannot turn to: the quick try's seeds come again in the full one, not solved again
+        hits = ctx.ik_memo_hits
+        shoulder = ctx.shoulder("right_hand")
+        behind = ((shoulder[0] - 0.25, shoulder[1] - 0.1, shoulder[2] - 0.35), (0.0, 0.0, 0.0, 1.0))
+        assert not ctx.beyond_reach("right_hand", *behind)
+        assert ctx.ik("right_hand", *behind, quick=True) is None
+        assert ctx.ik_memo_hits == hits
+        assert ctx.ik("right_hand", *behind) is None
+        assert ctx.ik_memo_hits > hits
+        hits = ctx.ik_memo_hits
+        world.set_joint_positions(BASE_JOINTS, (0.05, 0.0, 0.1))  # the base moved: solved afresh
         moved = ctx.ik("right_hand", p, o)
-        assert ctx.ik_memo_hits == 1
-        fresh = PlanningScene(world).ik("right_hand", p, o)
-        assert moved == fresh
+        assert ctx.ik_memo_hits == hits
+        assert moved == PlanningScene(world).ik("right_hand", p, o)
