@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import weakref
 from dataclasses import dataclass
 from collections import Counter
 from typing import Any, Callable, Iterator, Mapping, Sequence
@@ -31,25 +32,58 @@ class HeldBody:
     touching_links: frozenset[int]  # robot links allowed to touch it (the gripper)
 
 
+@dataclass(frozen=True)
+class _Model:
+    """A body's joint tree as PyBullet has it (it never changes while the body exists)."""
+
+    link_names: dict[str, int]  # link name -> index (-1: the base)
+    joint_index: dict[str, int]  # joint name -> index
+    parents: dict[int, int]  # link -> parent link
+    has_col: dict[int, bool]  # link -> whether it has a collision shape
+    subtrees: dict[int, frozenset[int]]  # link -> it and the links below it, as they are asked for
+
+
+_MODELS: "weakref.WeakKeyDictionary[Any, dict[tuple[Any, ...], _Model]]" = weakref.WeakKeyDictionary()
+
+
+def _model(client: Any, robot: int) -> _Model:
+    """The joint tree of body ``robot``, read once per client (validity functions are made by the hundred:
+    reading it each time was most of their cost). Keyed by the body's name and joint count too, so a
+    body id used again after a removal is read afresh."""
+    n = client.getNumJoints(robot)
+    key = (robot, n, client.getBodyInfo(robot))
+    models = _MODELS.setdefault(client, {})
+    if key not in models:
+        infos = [client.getJointInfo(robot, j) for j in range(n)]
+        links = {client.getBodyInfo(robot)[0].decode(): -1}
+        links.update({info[12].decode(): j for j, info in enumerate(infos)})
+        models[key] = _Model(links, {info[1].decode(): j for j, info in enumerate(infos)},
+                             {j: info[16] for j, info in enumerate(infos)},
+                             {link: len(client.getCollisionShapeData(robot, link)) > 0 for link in range(-1, n)}, {})
+    return models[key]
+
+
 def _link_names(client: Any, robot: int) -> dict[str, int]:
-    names = {client.getBodyInfo(robot)[0].decode(): -1}
-    for j in range(client.getNumJoints(robot)):
-        info = client.getJointInfo(robot, j)
-        names[info[12].decode()] = j
-    return names
+    return _model(client, robot).link_names
 
 
 def _joint_index(client: Any, robot: int) -> dict[str, int]:
-    return {client.getJointInfo(robot, j)[1].decode(): j for j in range(client.getNumJoints(robot))}
+    return _model(client, robot).joint_index
 
 
 def _parents(client: Any, robot: int) -> dict[int, int]:
-    return {j: client.getJointInfo(robot, j)[16] for j in range(client.getNumJoints(robot))}
+    return _model(client, robot).parents
 
 
 def subtree(client: Any, robot: int, root: int) -> frozenset[int]:
     """The link ``root`` and every link below it."""
-    parents = _parents(client, robot)
+    model = _model(client, robot)
+    if root not in model.subtrees:
+        model.subtrees[root] = _below(model.parents, root)
+    return model.subtrees[root]
+
+
+def _below(parents: dict[int, int], root: int) -> frozenset[int]:
     out = {root}
     changed = True
     while changed:
@@ -62,7 +96,7 @@ def subtree(client: Any, robot: int, root: int) -> frozenset[int]:
 
 
 def _has_collision(client: Any, robot: int, link: int) -> bool:
-    return len(client.getCollisionShapeData(robot, link)) > 0
+    return _model(client, robot).has_col.get(link, False)
 
 
 def _collision_parent(parents: dict[int, int], has_col: dict[int, bool], link: int) -> int:
@@ -92,12 +126,15 @@ def self_collision_pairs(client: Any, robot: int, moving: frozenset[int]) -> tup
         if p != -1:
             g = _collision_parent(parents, has_col, p)
             adjacent.add((min(link, g), max(link, g)))
+    boxes = {link: client.getAABB(robot, link) for link in col_links}
     pairs = []
     for i, a in enumerate(col_links):
         for b in col_links[i + 1 :]:
             if (a, b) in adjacent or (a not in moving and b not in moving):
                 continue
-            if client.getClosestPoints(robot, robot, 0.0, a, b):
+            (alo, ahi), (blo, bhi) = boxes[a], boxes[b]
+            apart = any(alo[k] > bhi[k] or blo[k] > ahi[k] for k in range(3))  # then they cannot touch
+            if not apart and client.getClosestPoints(robot, robot, 0.0, a, b):
                 continue
             pairs.append((a, b))
     return tuple(pairs)
