@@ -150,9 +150,11 @@ class PlanningScene:
         ``turn_tol``, rad: other bounds; a seed that ends outside them gives way to the next), or None.
 
         Damped least squares (other joints frozen, answers verified by forward kinematics), cheap on
-        failure: a target beyond the arm's reach is refused at once, and only the given seeds, the
-        current pose and (unless ``quick``) a few spread postures are tried. An answer within 0.35 rad
-        (every joint) of one in ``avoid`` is passed over: the caller wants another solution.
+        failure: a target beyond the arm's reach, or whose wrist lies beyond the wrist's
+        (:meth:`beyond_reach`), is refused at once, and only the given seeds, the current pose and
+        (unless ``quick``) a few spread postures are tried. Where a seed ended is kept for the same
+        robot posture: asked again, it is not solved again. An answer within 0.35 rad (every joint) of
+        one in ``avoid`` is passed over: the caller wants another solution.
         """
         chain = (list(WAIST_JOINTS) if use_waist else []) + list(ARM_JOINTS[hand])
         if self.beyond_reach(hand, pos, orn, use_waist, turn_tol, pos_tol):
