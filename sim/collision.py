@@ -51,11 +51,12 @@ def _model(client: Any, robot: int) -> _Model:
     reading it each time was most of their cost). Keyed by the body's name and joint count too, so a
     body id used again after a removal is read afresh."""
     n = client.getNumJoints(robot)
-    key = (robot, n, client.getBodyInfo(robot))
+    body = client.getBodyInfo(robot)
+    key = (robot, n, body)
     models = _MODELS.setdefault(client, {})
     if key not in models:
         infos = [client.getJointInfo(robot, j) for j in range(n)]
-        links = {client.getBodyInfo(robot)[0].decode(): -1}
+        links = {body[0].decode(): -1}
         links.update({info[12].decode(): j for j, info in enumerate(infos)})
         models[key] = _Model(links, {info[1].decode(): j for j, info in enumerate(infos)},
                              {j: info[16] for j, info in enumerate(infos)},

@@ -16,12 +16,15 @@ from typing import Any, Iterator, Mapping, Sequence
 from stamp.sim import bullet
 from stamp.sim.collision import ValidityFn, make_validity_fn
 from stamp.sim.kinematics import Chain
+from stamp.sim.robot import pose_within
 from stamp.sim.types import ARM_JOINTS, TOOL_LINKS, WAIST_JOINTS, HandGeometry, Pose7
 
 MANY_SEEDS = 6  # the robot's seed postures each pose of ik_many starts from (besides the posture now)
 IK_SPREAD = 2  # spread seed postures tried after the given seeds and the current pose
 IK_STALLED_M = 0.03  # an IK seed still this far from the target after three rounds, and not closing in, is given up
 WAIST_REACH_M = 0.15  # the waist adds about this much to an arm's reach
+IK_POS_TOL_M = 0.01  # an IK answer's tool within this of the pose, and within IK_TURN_TOL_RAD (unless told otherwise)
+IK_TURN_TOL_RAD = math.radians(10.0)
 IK_MEMO = 8192  # IK seeds' ends a scene keeps (then it starts afresh): planning asks the same pose from the same posture often
 
 Config = tuple[float, ...]
@@ -134,7 +137,7 @@ class PlanningScene:
         wrist_reach, at = self._arm_lengths(hand)
         wrist = bullet.multiply(tuple(pos), tuple(orn), at, (0.0, 0.0, 0.0, 1.0))[0]
         # a tool within pos_tol and turn_tol of the pose has its wrist within this of ``wrist``
-        slack = (0.01 if pos_tol is None else pos_tol) + math.hypot(*at) * (math.radians(10.0) if turn_tol is None else turn_tol)
+        slack = (IK_POS_TOL_M if pos_tol is None else pos_tol) + math.hypot(*at) * (IK_TURN_TOL_RAD if turn_tol is None else turn_tol)
         return math.dist(shoulder, wrist) > wrist_reach + slack
 
     def hand_geometry(self, hand: str) -> HandGeometry:
@@ -171,8 +174,8 @@ class PlanningScene:
         col = {n: k for k, n in enumerate(movable)}
         saved = r.joint_positions(chain)  # IK itself moves no joint; only the chain is set while solving
         link = r.tool_link(hand)
-        ptol = 0.01 if pos_tol is None else pos_tol
-        ttol = math.radians(10.0) if turn_tol is None else turn_tol
+        ptol = IK_POS_TOL_M if pos_tol is None else pos_tol
+        ttol = IK_TURN_TOL_RAD if turn_tol is None else turn_tol
         # IK is kinematics alone: from the same seed, with the rest of the robot (base, other joints) posed
         # the same, a pose ends where it ended before. Look-aheads ask again for each scene they imagine,
         # and a quick try's seeds come again in the full one.
@@ -196,7 +199,7 @@ class PlanningScene:
                 else:
                     self.ik_memo_hits += 1
                 q, (p, o) = end
-                if math.dist(p, pos) <= ptol and (orn is None or 2.0 * math.acos(min(1.0, abs(sum(x * y for x, y in zip(o, orn))))) <= ttol):
+                if pose_within(p, o, pos, orn, ptol, ttol):
                     if any(max(abs(a - b) for a, b in zip(q, f)) <= 0.35 for f in avoid):
                         continue
                     return q
@@ -247,8 +250,8 @@ class PlanningScene:
         seeds = _distinct([r.joint_positions(chain), *r.builtin_seeds(chain)[:MANY_SEEDS]])
         saved = r.joint_positions(chain)
         link = r.tool_link(hand)
-        ptol = 0.01 if pos_tol is None else pos_tol
-        ttol = math.radians(10.0) if turn_tol is None else turn_tol
+        ptol = IK_POS_TOL_M if pos_tol is None else pos_tol
+        ttol = IK_TURN_TOL_RAD if turn_tol is None else turn_tol
         try:
             for todo in ([k for k in within if poses[k][1] is not None], [k for k in within if poses[k][1] is None]):
                 if not todo:

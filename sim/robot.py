@@ -29,6 +29,18 @@ FINGER_CLOSED = 0.0
 Vec = tuple[float, ...]
 
 
+
+def pose_within(p: Sequence[float], q: Sequence[float], pos: Sequence[float], orn: Sequence[float] | None,
+                pos_tol: float, orn_tol: float) -> bool:
+    """Whether pose (p, q) is within ``pos_tol`` (m) of ``pos`` and, unless ``orn`` is None, ``orn_tol``
+    (rad, the whole turn between the quaternions) of ``orn``."""
+    if math.dist(p, pos) > pos_tol:
+        return False
+    if orn is None:
+        return True
+    dot = abs(sum(a * b for a, b in zip(q, orn)))
+    return 2.0 * math.acos(min(1.0, dot)) <= orn_tol
+
 class Robot:
     """The loaded robot: body id, joint and link indices by name, limits, FK and IK.
 
@@ -229,12 +241,7 @@ class Robot:
 
     def reached(self, link: int, pos: Sequence[float], orn: Sequence[float] | None, pos_tol: float, orn_tol: float) -> bool:
         p, q = self.link_pose(link)
-        if math.dist(p, pos) > pos_tol:
-            return False
-        if orn is None:
-            return True
-        dot = abs(sum(a * b for a, b in zip(q, orn)))
-        return 2.0 * math.acos(min(1.0, dot)) <= orn_tol
+        return pose_within(p, q, pos, orn, pos_tol, orn_tol)
 
     def builtin_seeds(self, chain: Sequence[str]) -> list[tuple[float, ...]]:
         """Seeds spread over the arm's typical working postures (deterministic)."""
