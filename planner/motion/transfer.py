@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -253,31 +253,41 @@ def _transfer_to(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bo
                 names = arm_joints(hand, waist)
                 start = (ctx.joint_positions(WAIST_JOINTS) if waist else ()) + tuple(q_up)
                 valid = rec.watch(ctx.validity(names, held=[held]))
-                got = reach_goal(ctx, rec, hand, near, valid, names, start, pos_tol=tol)
+                lower = _lowering(ctx, rec, msg, hand, held, names, waist, way) if into_hand else None
+                got = reach_goal(ctx, rec, hand, near, valid, names, start, accept=lower, pos_tol=tol)
                 if not isinstance(got, str):
                     break
             if not isinstance(got, str):
                 break
         if isinstance(got, str):
             continue
-        if not into_hand:
-            steps.append(timed(ctx, names, got[1], slow=ARM_SPEED))
-            break
-        pose = ctx.tool_pose_at(hand, names, got[0])
-        last = (tuple(np.asarray(pose[0]) - way(np.asarray(pose[0]))), pose[1])
-        down = cartesian_path(ctx, hand, names, got[0], pose, last, n=3)
-        touching = rec.watch(ctx.validity(names, held=[held], ignore=[msg.goal_object] if msg.goal_object else []))
-        if down is None or not check_segments(touching, down):
-            got = GOAL_COLLISION if down is not None else NO_IK
-            continue
-        steps += [timed(ctx, names, got[1], slow=ARM_SPEED), timed(ctx, names, down, slow=SLOW)]
-        got = (down[-1], got[1])
+        steps.append(timed(ctx, names, got[1], slow=ARM_SPEED))
+        if into_hand:  # then straight down onto the palm (or in level to it), found free before the arm moved
+            steps.append(timed(ctx, names, got[2], slow=SLOW))
+            got = (got[2][-1], got[1])
         break
     if isinstance(got, str):
         return rec.fail(got, subject=held, hand=hand)
     steps.append(Step("handover", hand=hand))
     return rec.done(steps, goal=tuple(float(v) for v in ctx.tool_pose_at(hand, names, got[0])[0]), joints=names,
                     person=msg.goal_object)
+
+
+def _lowering(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: str, names: tuple[str, ...], waist: bool,
+              way: Callable[[np.ndarray], np.ndarray]) -> Callable[[tuple[float, ...]], list[tuple[float, ...]] | str]:
+    """The last stretch of a handover into a held-out palm, as ``reach_goal``'s acceptance of a goal above
+    (or short of) it: from that goal ``q``, the straight move that takes ``way`` back (the held object may
+    touch the person's hand), with the same joints (the waist too where it helped); the path, or why not."""
+    touching = rec.watch(ctx.validity(names, held=[held], ignore=[msg.goal_object] if msg.goal_object else []))
+
+    def lower(q: tuple[float, ...]) -> list[tuple[float, ...]] | str:
+        pose = ctx.tool_pose_at(hand, names, q)
+        last = (tuple(np.asarray(pose[0]) - way(np.asarray(pose[0]))), pose[1])
+        down = cartesian_path(ctx, hand, names, q, pose, last, n=3, use_waist=waist)
+        if down is None:
+            return NO_IK
+        return down if check_segments(touching, down) else GOAL_COLLISION
+    return lower
 
 
 def _above(p: np.ndarray) -> np.ndarray:
