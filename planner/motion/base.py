@@ -175,12 +175,12 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
     stow = stow_arms(ctx, rec, msg)
     if stow is None:
         return rec.fail("cannot lift the held object or bring the free arm home before driving", "blocked")
-    boxes, leaves = footprints(msg)
-    valid = base_validity(boxes, tall=leaves)
+    boxes, tall = footprints(msg)
+    valid = base_validity(boxes, tall=tall)
     start = ctx.joint_positions(BASE_JOINTS)
     escape: list[tuple[float, float, float]] = []
     if not valid(start):  # started touching: plan with no clearance rather than refuse to move
-        valid = base_validity(boxes, 0.0, leaves)
+        valid = base_validity(boxes, 0.0, tall)
         if not valid(start):  # next to the door it just opened: step back clear of its leaf first
             out = _escape(start, valid, base_validity(boxes, 0.0))
             if out is not None:
@@ -192,7 +192,7 @@ def move_base(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseline: bool 
     if carrying(start):  # a carried tray reaches out in front: it must not meet a person or a shelf either
         valid = carrying
     carry = (lambda v: _carry_clear(v, rects, msg)) if valid is carrying else None
-    goal_valid, offer_valid = stand_validity(msg, boxes, leaves, valid, carry, _held_off_centre(ctx, msg))
+    goal_valid, offer_valid = stand_validity(msg, boxes, tall, valid, carry, _held_off_centre(ctx, msg))
     serve = [] if baseline else arm_actions(msg)  # every arm action before the next base move
     nxt = serve[0] if serve else None
     point = target_point(nxt) if nxt is not None else None

@@ -20,6 +20,7 @@ from stamp.sim.types import BASE_JOINTS
 BASE_HALF = (0.25, 0.23)  # the base's footprint (half sizes, m) as the 2D map sees it
 BASE_CLEARANCE = 0.03
 BASE_HEIGHT = 0.35  # objects whose box starts above this pass over the base (things on tables)
+HAND_HEIGHT = 0.8  # the arms at home pass over furniture lower than this (a table)
 DOOR_CLOSED = math.radians(10.0)
 ARMS_CENTRE, ARMS_HALF = (0.33, -0.015), (0.12, 0.265)  # the arms at home, in the base frame (m)
 LEAF_PAST_HANDLE = 0.08  # a door leaf reaches this far past its handle (the handle sits near its free edge)
@@ -86,16 +87,22 @@ def split_door(o: ObjectMsg) -> list[tuple[float, float, float, float]]:
 
 
 def footprints(msg: BehaviorMessage) -> tuple[list[tuple[float, float, float, float]], list[tuple[float, float, float, float]]]:
-    """The 2D map: xy boxes of everything the base could hit, and the door leaves the arms could hit."""
-    out, leaves = [], []
+    """The 2D map: xy boxes of everything the base could hit; and what the arms at home could hit, out in
+    front of the base: door leaves, and the bodies of the other things standing on the floor that rise
+    above the hands (a person beside the table; the target's own room to work is the stance's concern)."""
+    out, tall = [], []
+    target = msg.target_object.name if msg.target_object else None
     for o in (*msg.static_objects, *msg.dynamic_objects, *([msg.target_object] if msg.target_object else [])):
         if o.box[0][2] < BASE_HEIGHT:
             own = split_door(o)
-            leaves.extend(own[1:])
+            tall.extend(own[1:])
             # a person's held-out arm passes over the base: the base map keeps the low parts (the
             # arm motions' own collision checks see the arm)
-            out.append(o.footprint if o.footprint is not None and o.hinge is None else own[0])
-    return out, leaves
+            body = o.footprint if o.footprint is not None and o.hinge is None else own[0]
+            out.append(body)
+            if o.box[1][2] > HAND_HEIGHT and o.name != target and body not in tall:
+                tall.append(body)
+    return out, tall
 
 
 def rect_hits_box(cx: float, cy: float, yaw: float, hx: float, hy: float, box: tuple[float, float, float, float]) -> bool:

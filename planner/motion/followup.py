@@ -58,9 +58,9 @@ def handover_follows(ctx: Ctx, drive: BehaviorMessage, nxt: BehaviorMessage, han
     if nxt.goal_position is None or nxt.target_object is None:
         return True  # nothing to look at: the handover's own checks decide
     point = np.asarray(nxt.goal_position.xyz, float)
-    boxes, leaves = footprints(drive)
+    boxes, tall = footprints(drive)
     held_off = math.hypot(grasp[0][0] - nxt.target_object.pose.xyz[0], grasp[0][1] - nxt.target_object.pose.xyz[1])
-    goal_valid, offer_valid = stand_validity(drive, boxes, leaves, base_validity(boxes, tall=leaves), held_off=held_off)
+    goal_valid, offer_valid = stand_validity(drive, boxes, tall, base_validity(boxes, tall=tall), held_off=held_off)
     here = ctx.joint_positions(BASE_JOINTS)
     pool = stance_pool(drive, goal_valid, offer_valid, point, math.atan2(here[1] - point[1], here[0] - point[0]),
                        in_base_frame(ctx, ctx.shoulder(hand)), seed, limit=FOLLOW_STANCES)

@@ -14,7 +14,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from stamp.planner.motion.floor import (BASE_HEIGHT, STANCE_REACH, base_validity, closed_door_handle, front_of, rect_hits_box,
+from stamp.planner.motion.floor import (BASE_HEIGHT, HAND_HEIGHT, STANCE_REACH, base_validity, closed_door_handle, front_of, rect_hits_box,
                                   split_door)
 from stamp.planner.motion.geometry import wrap_angle, yaw_of
 from stamp.planner.motion.message import BehaviorMessage, ObjectMsg
@@ -30,7 +30,6 @@ PERSON_MARGIN = 0.12  # ... but only this much from a person whose held-out hand
 DOOR_GAP = 0.2  # room between the base and a closed door: the hands at home reach 0.18 m past the base, the handle must stay in reach
 HANDOVER_M = 0.32  # the base centre this far from where the person's hand goes: the arm offers it in front
 OFFER_SHORT = 0.8  # a tray held by its handle comes this fraction of the way from the person's centre to the held-out hand
-HAND_HEIGHT = 0.8  # the arms at home pass over furniture lower than this (a table)
 ONE_ARM = (0.33, 0.21), (0.12, 0.09)  # the left arm at home (mirror for the right), base frame (m)
 OPEN_GAP = 0.12  # ... and an open cabinet: the hands at home stay out of it, the arm reaches in
 MAX_LOOK = 16  # stances whose next arm action is checked before the base move gives up
@@ -158,7 +157,7 @@ def handover_room(valid: Callable[[Sequence[float]], bool], reach: Sequence[Sequ
     return lambda q: valid(q) and min(math.hypot(x - q[0], y - q[1]) for x, y in pts) >= need
 
 
-def stand_validity(msg: BehaviorMessage, boxes: Sequence[Box2], leaves: Sequence[Box2], valid: Valid,
+def stand_validity(msg: BehaviorMessage, boxes: Sequence[Box2], tall: Sequence[Box2], valid: Valid,
                    carry: Callable[[Valid], Valid] | None = None, held_off: float = 0.0) -> tuple[Valid, Valid]:
     """Where the base may stand to work at ``msg``'s target (``goal``) and, serving a tray before the
     person's hand, where it may stand to offer it (``offer``): room to work at a floor-standing target,
@@ -177,7 +176,7 @@ def stand_validity(msg: BehaviorMessage, boxes: Sequence[Box2], leaves: Sequence
         if msg.goal_name == "person_hand" and tgt.footprint is not None and tgt.hinge is None:
             b0 = tgt.footprint  # the body, not its bounds with the held-out arm (the map has the footprint too)
         grown = [b for b in boxes if b != b0] + [(b0[0] - g, b0[1] - g, b0[2] + g, b0[3] + g)]
-        goal_valid = base_validity(grown, tall=leaves)
+        goal_valid = base_validity(grown, tall=tall)
         if carry is not None:
             goal_valid = carry(goal_valid)
     any_stand = goal_valid
