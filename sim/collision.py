@@ -155,6 +155,7 @@ class ValidityFn:
         max_tilt: float | None = None,
         names: Mapping[int, str] | None = None,
         graze: Mapping[int, float] | None = None,
+        clear: Mapping[int, float] | None = None,
     ) -> None:
         self.client = client
         self.robot = robot
@@ -164,6 +165,10 @@ class ValidityFn:
         self.margin = margin
         self.max_tilt = max_tilt  # rad: keep held bodies upright (None: any orientation)
         self.graze = dict(graze or {})  # body -> how deep (m) it may be touched (a target the open fingers brush)
+        self.clear = dict(clear or {})  # body -> how far (m) the robot keeps from it (what a fast motion passes by)
+        # the distance each such body is queried at (others: the margin), and how far the boxes are grown to find them
+        self._bound = {**{b: -d for b, d in self.graze.items()}, **self.clear}
+        self._box_m = max([margin, *self.clear.values()])
         self.checks = 0
         self.names = dict(names or {})  # body id -> scene name, for reporting what blocked
         self.hits: Counter[str] = Counter()  # what the rejected configurations touched: scene names, "self", "tilt"
@@ -213,13 +218,14 @@ class ValidityFn:
             self._reset_base(h.body, pos, orn)
 
     def _world_contact(self, body: int, link: int, aabb: Any, skip: frozenset[int] = frozenset()) -> bool:
-        m = self.margin
-        lo = (aabb[0][0] - m, aabb[0][1] - m, aabb[0][2] - m)
-        hi = (aabb[1][0] + m, aabb[1][1] + m, aabb[1][2] + m)
+        m, g = self.margin, self._box_m
+        lo = (aabb[0][0] - g, aabb[0][1] - g, aabb[0][2] - g)
+        hi = (aabb[1][0] + g, aabb[1][1] + g, aabb[1][2] + g)
+        bound = self._bound
         for other, olink in self._overlap(lo, hi) or ():
             if other not in self.obstacles or other in skip:
                 continue
-            if self._closest(body, other, -self.graze[other] if other in self.graze else m, link, olink):
+            if self._closest(body, other, bound[other] if other in bound else m, link, olink):
                 self.last_hit = self.names.get(other, f"body{other}")
                 return True
         return False
@@ -318,6 +324,7 @@ def make_body_validity_fn(
     max_tilt: float | None = None,
     names: Mapping[int, str] | None = None,
     graze: Mapping[int, float] | None = None,
+    clear: Mapping[int, float] | None = None,
 ) -> ValidityFn:
     """Validity function for any robot body: ``held`` lists (body id, link name carrying it).
 
@@ -338,7 +345,7 @@ def make_body_validity_fn(
         link = links[link_name]
         flange = parents.get(link, link)
         hb.append(held_body(client, robot, link, body, subtree(client, robot, flange) | extra))
-    return ValidityFn(client, robot, [jidx[n] for n in joint_names], obstacles, hb, margin, max_tilt, names, graze)
+    return ValidityFn(client, robot, [jidx[n] for n in joint_names], obstacles, hb, margin, max_tilt, names, graze, clear)
 
 
 def make_validity_fn(
@@ -351,6 +358,7 @@ def make_validity_fn(
     touching_hands: Sequence[str] = (),
     max_tilt: float | None = None,
     graze: Mapping[str, float] | None = None,
+    clear: Mapping[str, float] | None = None,
 ) -> ValidityFn:
     """Validity function over ``joint_names`` of ``world``'s robot (a ``stamp.sim.world.World``).
 
@@ -363,6 +371,8 @@ def make_validity_fn(
     :param max_tilt: keep held objects within this tilt from upright (rad), e.g. a cup with a drink.
     :param graze: objects that may be touched, no deeper than the given depth (m): a target the open
         fingers brush on their way round it, pressed no further than that.
+    :param clear: objects the robot (and what it holds) must keep at least the given distance (m) from,
+        whatever ``margin`` asks of the rest: the target a fast motion passes by, which it lags a little.
     :param hands: object -> hand for objects planned as held before the grasp is made (their pose
         relative to the tool is taken as it is now).
     """
@@ -382,4 +392,6 @@ def make_validity_fn(
     touch = [TOOL_LINKS[h] for h in touching_hands]
     names = {b.id: name for name, b in world.bodies.items()}
     depth = {world.body_id(n): d for n, d in (graze or {}).items() if n not in skip}
-    return make_body_validity_fn(world.client, world.robot_id, joint_names, obstacles, pairs, margin, touch, max_tilt, names, depth)
+    room = {world.body_id(n): d for n, d in (clear or {}).items() if n not in skip}
+    return make_body_validity_fn(world.client, world.robot_id, joint_names, obstacles, pairs, margin, touch, max_tilt, names, depth,
+                                 room)

@@ -302,11 +302,12 @@ class PlanningScene:
     # --- collision checking ---------------------------------------------------------------------
     def validity(self, names: Sequence[str], held: Sequence[str] = (), ignore: Sequence[str] = (),
                  hands_touching: Sequence[str] = (), max_tilt: float | None = None, margin: float = 0.0,
-                 graze: Mapping[str, float] | None = None) -> ValidityFn:
+                 graze: Mapping[str, float] | None = None, clear: Mapping[str, float] | None = None) -> ValidityFn:
         """A validity function over the joints ``names`` (see :func:`stamp.sim.collision.make_validity_fn`);
         objects planned as held (:meth:`assume`) move with their hands."""
         return make_validity_fn(self.world, names, held=list(held), ignore=ignore, hands=self._assumed or None,
-                                touching_hands=hands_touching, max_tilt=max_tilt, margin=margin, graze=graze)
+                                touching_hands=hands_touching, max_tilt=max_tilt, margin=margin, graze=graze,
+                                clear=clear)
 
     @contextlib.contextmanager
     def assume(self, names: Sequence[str], q: Sequence[float], holding: Mapping[str, str]) -> Iterator[None]:

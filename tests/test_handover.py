@@ -260,3 +260,101 @@ def test_an_extended_hand_out_of_reach_from_every_stance_gets_the_cup_held_out_w
     out = _trial(4, 5, str(Path(__file__).parent / "scenarios" / "case4_cup_extended_hand.toml"), 1.0, None, None, "wide")
     assert out["success"], out["failure"]
     assert out["retries"] == 1
+
+
+def _wide_case4(seed: int) -> dict:
+    from pathlib import Path
+
+    from stamp.planner.app.bench_cases import _trial
+
+    return _trial(4, seed, str(Path(__file__).parent / "scenarios" / "case4_cup_extended_hand.toml"), 1.0, None, None, "wide")
+
+
+def test_a_palm_the_arm_reaches_above_only_with_the_waist_is_served_with_the_waist_down_to_it():
+    # case 4 as the wide bench runs it at seed 0: above the held-out palm is at the edge of the arm's reach;
+    # the waist helps reach it, and the last stretch down onto the palm now moves the waist too (it was
+    # solved for the arm alone from a posture with the waist bent: "no IK solution", and after two more
+    # stances the rules gave up). The lowering is checked before the arm moves, as the acceptance of the goal.
+    out = _wide_case4(0)
+    assert out["success"], out["failure"]
+    assert out["retries"] == 0
+    assert out["metrics"]["distance_to_hand_m"] <= 0.05
+
+
+def test_the_arms_at_home_keep_off_a_person_standing_beside_the_table_the_base_drives_to():
+    # case 4 as the wide bench runs it at seed 15: the person stands beside the table's corner; the stance
+    # at the table kept the base's own rectangle off the person, but not the arms at home in front of it
+    # (the right arm was pushed 0.23 rad by the person's body, then could not go home: "cannot bring the
+    # free arm home"). Now a body standing at the arms' height keeps them clear too.
+    out = _wide_case4(15)
+    assert out["success"], out["failure"]
+    assert out["retries"] == 0
+
+
+def test_the_way_to_a_pregrasp_keeps_room_for_the_arms_lag_past_the_target():
+    # case 4 as the wide bench runs it at seed 48: the path to the pre-grasp swept a finger 1 mm past the
+    # cup at arm speed; the arm lags its plan by a few mm there, caught the cup and tipped it, and stopped
+    # short (three times, then the rules gave up). The way there now keeps PASS_BY_M clear of the target.
+    out = _wide_case4(48)
+    assert out["success"], out["failure"]
+    assert out["retries"] == 0
+
+
+def test_the_base_map_keeps_the_arms_at_home_off_other_bodies_at_their_height(cup_world):
+    """Driving to the table, the person's body (standing on the floor, taller than the hands) is among
+    what the arms at home must keep off; the table (lower than the hands) is not, nor is the person when
+    the base drives to the person (the stance leaves its own room there)."""
+    import random
+
+    from stamp.planner.motion.floor import ARMS_CENTRE, ARMS_HALF, BASE_CLEARANCE, BASE_HALF, base_validity, footprints, rect_hits_box
+
+    view = world_view(cup_world)
+    human, table = view.objects["obj_human"], view.objects["obj_table"]
+    low, tall = footprints(build_message("approach_base", ["obj_table"], [], view))
+    assert human.footprint in tall and human.footprint in low
+    assert not any(b == (table.box[0][0], table.box[0][1], table.box[1][0], table.box[1][1]) for b in tall)
+    assert human.footprint not in footprints(build_message("approach_base", ["obj_human"], [], view))[1]
+    with_arms, without = base_validity(low, tall=tall), base_validity(low)
+    x0, y0, x1, y1 = human.footprint
+    rng = random.Random(3)
+    found = 0
+    for _ in range(4000):  # stances round the person where the base is clear and the arms at home are not
+        x, y, yaw = rng.uniform(x0 - 1.0, x1 + 1.0), rng.uniform(y0 - 1.0, y1 + 1.0), rng.uniform(-math.pi, math.pi)
+        c, s = math.cos(yaw), math.sin(yaw)
+        arms = (x + ARMS_CENTRE[0] * c - ARMS_CENTRE[1] * s, y + ARMS_CENTRE[0] * s + ARMS_CENTRE[1] * c)
+        base_hits = rect_hits_box(x, y, yaw, BASE_HALF[0] + BASE_CLEARANCE, BASE_HALF[1] + BASE_CLEARANCE, human.footprint)
+        arms_hit = rect_hits_box(*arms, yaw, ARMS_HALF[0] + BASE_CLEARANCE, ARMS_HALF[1] + BASE_CLEARANCE, human.footprint)
+        if without((x, y, yaw)) and not base_hits and arms_hit:
+            found += 1
+            assert not with_arms((x, y, yaw))
+    assert found > 20
+
+
+def test_the_open_fingers_may_push_a_movable_target_a_little_on_their_way_in_but_not_press_into_it(cup_world):
+    """The pick's last stretch may touch the cup (the fingers close round it), no deeper than PRESS_M: a
+    grasp pushed on past its natural depth, into the cup's wall, is refused (a finger pressing into it
+    from above pins it to the table, and the arm stops short), the grasps the sampler gives are not."""
+    from itertools import islice
+
+    from stamp.planner.motion.approach import PRESS_M, _touching, floor_under, holdable_parts
+    from stamp.planner.motion.samplers import grasps
+    from stamp.planner.motion.skills import arm_joints
+
+    ctx = BehaviorManager(cup_world).ctx
+    pick = build_message("approach_arm", ["right_hand", "obj_cup", "obj_table"], [("affordance", "wrap")], world_view(cup_world))
+    cup, names = pick.target_object, arm_joints("right_hand")
+    touch, anything = _touching(ctx, pick, cup, names), ctx.validity(names, ignore=["obj_cup"])
+    deep = ctx.validity(names, graze={"obj_cup": PRESS_M})
+    natural = pressed = 0
+    draws = grasps(holdable_parts(cup, "wrap"), ctx.hand_geometry("right_hand"), ctx.shoulder("right_hand"), floor_under(pick, cup), 0)
+    with touch.preserved():
+        for g in islice(draws, 40):
+            q = ctx.ik("right_hand", *g.pose())
+            if q is not None and anything(q):
+                assert touch(q) == deep(q)
+                natural += touch(q)
+            q = ctx.ik("right_hand", *g.pose(-0.03))  # 3 cm on along the approach: into the cup
+            if q is not None and anything(q) and not touch(q):
+                pressed += 1
+                assert touch.last_hit == "obj_cup"
+    assert natural >= 5 and pressed >= 1

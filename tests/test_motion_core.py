@@ -183,6 +183,42 @@ def test_a_grazed_body_may_be_touched_only_as_deep_as_it_allows(scene):
         assert not pressed(START) and pressed.last_hit == f"body{box}"
 
 
+def test_a_body_kept_clear_of_is_kept_that_far_and_the_others_only_untouched(scene):
+    c, robot, wall = scene
+    for j, v in zip(range(7), START):
+        c.resetJointState(robot, j, v)
+    ee = c.getLinkState(robot, 6)[4]
+    shape = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[0.05, 0.05, 0.05])
+    box, near = c.createMultiBody(0, shape, basePosition=ee), c.createMultiBody(0, shape, basePosition=(2.0, 2.0, 0.05))
+
+    def slide(body: int, sign: float, want: float) -> float:  # slid out along x until the arm is ``want`` from it
+        def gap(dx: float) -> float:
+            c.resetBasePositionAndOrientation(body, (ee[0] + sign * dx, ee[1], ee[2]), (0, 0, 0, 1))
+            pts = c.getClosestPoints(robot, body, 0.2)
+            return min(p[8] for p in pts) if pts else 0.2
+
+        lo, hi = 0.0, 0.4
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if gap(mid) < want else (lo, mid)
+        return gap(hi)
+
+    c.resetBasePositionAndOrientation(wall, (3.0, -3.0, 0.45), (0, 0, 0, 1))  # out of the way
+    gap = slide(box, 1.0, 0.006)
+    assert 0.005 < gap < 0.007
+    bodies = [wall, box, near]
+    plain = make_body_validity_fn(c, robot, JOINTS, bodies)
+    roomy = make_body_validity_fn(c, robot, JOINTS, bodies, clear={box: gap - 0.002})
+    tight = make_body_validity_fn(c, robot, JOINTS, bodies, clear={box: gap + 0.002})
+    with plain.preserved():
+        assert plain(START) and roomy(START)
+        assert not tight(START) and tight.last_hit == f"body{box}"  # found though the boxes do not overlap
+        near_gap = slide(near, -1.0, 0.002)  # another body 2 mm off the arm: untouched, so free to all but...
+        assert 0.001 < near_gap < 0.003
+        assert plain(START) and roomy(START)
+        assert not make_body_validity_fn(c, robot, JOINTS, bodies, clear={near: 0.004})(START)  # ... one that keeps clear of it
+
+
 def test_a_start_a_hair_past_a_joint_limit_is_planned_from_and_one_far_past_is_said_to_be(scene):
     # the sim holds a joint against its limit a hair past it (right_j4 at 2.5 + 1e-5 after setting the juice
     # aside, case 8 wide seed 45): OMPL dropped such a start without a word and every query of the milk's

@@ -36,6 +36,8 @@ MAX_GRASPS = 36  # grasp candidates tried per joint group (arm, arm and waist)
 GRASP_BUDGET = 8000  # collision checks the grasp search may spend, OMPL's included
 WAIST_REACH_M = 0.15  # the waist adds about this much to an arm's reach
 LOADED_GRAZE_M = 0.003  # the open fingers press a target with something standing on it no deeper than this
+PRESS_M = 0.008  # ... and any other movable target no deeper than this (deeper, a finger pins it to its support and the arm stalls)
+PASS_BY_M = 0.008  # the way to a pre-grasp keeps this clear of the target: at arm speed the arm lags its plan by a few mm
 DOOR_STEP_RAD = math.radians(6.0)
 DOOR_OPEN_RAD = math.radians(90.0)
 DOOR_AJAR_RAD = math.radians(10.0)
@@ -112,11 +114,13 @@ class _WaistHeld:
 
 def _touching(ctx: Ctx, msg: BehaviorMessage, obj: ObjectMsg, names: Sequence[str]) -> Any:
     """The validity of the pick's last stretch, where the fingers may touch the target. A movable target
-    that carries something (the milk on a tray) may only be grazed: fingers pressing into its handle
-    lift and tilt it, and what stands on it tips over or is left leaning."""
-    if not obj.static and riders(msg, obj.name):
-        return ctx.validity(names, graze={obj.name: LOADED_GRAZE_M})
-    return ctx.validity(names, ignore=[obj.name])
+    may be pushed a little as they close round it, no more: a finger pressing deeper into it from above
+    pins it to what it stands on, and the arm stops short of the grasp. One that carries something (the
+    milk on a tray) may only be grazed: fingers pressing into its handle lift and tilt it, and what
+    stands on it tips over or is left leaning. A fixed one (a door's handle) does not move."""
+    if obj.static:
+        return ctx.validity(names, ignore=[obj.name])
+    return ctx.validity(names, graze={obj.name: LOADED_GRAZE_M if riders(msg, obj.name) else PRESS_M})
 
 
 def _back_out(ctx: Ctx, hand: str, names: tuple[str, ...], start: tuple[float, ...], valid: Any, waist: bool) -> list | None:
@@ -228,6 +232,7 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
         with ctx.assume(names, start, {}):
             strict = rec.watch(ctx.validity(names))
             touch = rec.watch(_touching(ctx, msg, obj, names))
+            roomy = rec.watch(ctx.validity(names, clear={obj.name: PASS_BY_M}))
             for g in cands.first(MAX_GRASPS):
                 if rec.over_budget():
                     break
@@ -247,7 +252,10 @@ def approach_to_object(msg: BehaviorMessage, ctx: Ctx, opts: PlanOptions, baseli
                     if isinstance(got, str):
                         reason = got if got != NO_IK or reason == NO_IK else reason
                         continue
-                    res = plan_path(ctx, rec, names, strict, start, [q_pre])
+                    # fast past the target with room for the arm's lag, where the start and the pre-grasp leave it
+                    with roomy.preserved():
+                        way = roomy if roomy(start) and roomy(q_pre) else strict
+                    res = plan_path(ctx, rec, names, way, start, [q_pre])
                     if not res.ok:
                         reason = res.reason or NO_PATH
                         rec.reject("no path to the pre-grasp")
