@@ -303,8 +303,10 @@ def test_the_way_to_a_pregrasp_keeps_room_for_the_arms_lag_past_the_target():
 def test_the_base_map_keeps_the_arms_at_home_off_other_bodies_at_their_height(cup_world):
     """Driving to the table, the person's body (standing on the floor, taller than the hands) is among
     what the arms at home must keep off; the table (lower than the hands) is not, nor is the person when
-    the base drives to the person (the stance leaves its own room there)."""
+    the base drives to the person (the stance leaves its own room there), nor a tall thing with an inside
+    (an open fridge's opening is where the arms at home reach into: wide case 8 seed 15 could not leave it)."""
     import random
+    from dataclasses import replace as _replace
 
     from stamp.planner.motion.floor import ARMS_CENTRE, ARMS_HALF, BASE_CLEARANCE, BASE_HALF, base_validity, footprints, rect_hits_box
 
@@ -314,6 +316,12 @@ def test_the_base_map_keeps_the_arms_at_home_off_other_bodies_at_their_height(cu
     assert human.footprint in tall and human.footprint in low
     assert not any(b == (table.box[0][0], table.box[0][1], table.box[1][0], table.box[1][1]) for b in tall)
     assert human.footprint not in footprints(build_message("approach_base", ["obj_human"], [], view))[1]
+    inside = AffordanceMsg("aff_inside", "contain", human.pose, (0.3, 0.3, 0.5))
+    cabinet = _replace(human, affordances=(*human.affordances, inside))
+    msg = build_message("approach_base", ["obj_table"], [], view)
+    msg = _replace(msg, static_objects=tuple(cabinet if o.name == "obj_human" else o for o in msg.static_objects),
+                   dynamic_objects=tuple(cabinet if o.name == "obj_human" else o for o in msg.dynamic_objects))
+    assert human.footprint not in footprints(msg)[1] and human.footprint in footprints(msg)[0]
     with_arms, without = base_validity(low, tall=tall), base_validity(low)
     x0, y0, x1, y1 = human.footprint
     rng = random.Random(3)

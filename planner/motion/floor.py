@@ -89,7 +89,9 @@ def split_door(o: ObjectMsg) -> list[tuple[float, float, float, float]]:
 def footprints(msg: BehaviorMessage) -> tuple[list[tuple[float, float, float, float]], list[tuple[float, float, float, float]]]:
     """The 2D map: xy boxes of everything the base could hit; and what the arms at home could hit, out in
     front of the base: door leaves, and the bodies of the other things standing on the floor that rise
-    above the hands (a person beside the table; the target's own room to work is the stance's concern)."""
+    above the hands and have no inside to reach into (a person beside the table; a cabinet's opening is
+    where the arms work, its walls are the arm motions' own checks; the target's own room to work is the
+    stance's concern)."""
     out, tall = [], []
     target = msg.target_object.name if msg.target_object else None
     for o in (*msg.static_objects, *msg.dynamic_objects, *([msg.target_object] if msg.target_object else [])):
@@ -100,7 +102,7 @@ def footprints(msg: BehaviorMessage) -> tuple[list[tuple[float, float, float, fl
             # arm motions' own collision checks see the arm)
             body = o.footprint if o.footprint is not None and o.hinge is None else own[0]
             out.append(body)
-            if o.box[1][2] > HAND_HEIGHT and o.name != target and body not in tall:
+            if o.box[1][2] > HAND_HEIGHT and o.name != target and o.affordance("contain") is None and body not in tall:
                 tall.append(body)
     return out, tall
 
