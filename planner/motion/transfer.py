@@ -278,7 +278,7 @@ def _lowering(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: st
     """The last stretch of a handover into a held-out palm, as ``reach_goal``'s acceptance of a goal above
     (or short of) it: from that goal ``q``, the straight move that takes ``way`` back (the held object may
     touch the person's hand), with the same joints (the waist too where it helped); the path, or why not."""
-    touching = rec.watch(ctx.validity(names, held=[held], ignore=[msg.goal_object] if msg.goal_object else []))
+    touching: list = []  # its validity, made once a goal is there to check (most tries find none)
 
     def lower(q: tuple[float, ...]) -> list[tuple[float, ...]] | str:
         pose = ctx.tool_pose_at(hand, names, q)
@@ -286,7 +286,9 @@ def _lowering(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand: str, held: st
         down = cartesian_path(ctx, hand, names, q, pose, last, n=3, use_waist=waist)
         if down is None:
             return NO_IK
-        return down if check_segments(touching, down) else GOAL_COLLISION
+        if not touching:
+            touching.append(rec.watch(ctx.validity(names, held=[held], ignore=[msg.goal_object] if msg.goal_object else [])))
+        return down if check_segments(touching[0], down) else GOAL_COLLISION
     return lower
 
 
