@@ -92,6 +92,7 @@ class World:
             if spec.liquid_particles > 0:
                 self.particles.setdefault(spec.liquid or spec.name, []).extend(
                     liquid.fill(self.client, self, spec, spec.liquid_particles))
+        self.resting = liquid.Resting()  # drinks at rest in their containers (made static until disturbed)
         if self.particles:
             liquid.allow_sleep(self)
         self.grasps: dict[str, tuple[str, int]] = {}  # hand -> (object name, constraint id); "person:side" for people
@@ -427,6 +428,8 @@ class World:
 
     def step(self) -> None:
         """One physics step (records a frame when a recording is running)."""
+        if self.particles:  # before the step: a drink disturbed now moves with what disturbs it
+            self.resting.step(self, TIME_STEP)
         self.client.stepSimulation()
         self.sim_time += TIME_STEP
         if self.recorder is not None:
@@ -444,6 +447,7 @@ class World:
         grasps, parents, links, t = self._saved[sid]
         for hand in list(self.grasps):
             execute.release(self, hand)
+        self.resting.wake(self)  # the drinks may have stood elsewhere then
         self.client.restoreState(stateId=sid)
         self.sim_time = t
         self.robot.hold_current()
