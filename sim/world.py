@@ -1,12 +1,8 @@
 """The PyBullet world of one scene: the robot, every scene object from its ontology geometry, liquids.
 
-Usage::
-
-    world = World(SceneSpec.from_dict(scene_description(graph, "cup_table")), seed=0)
-    q = world.ik("right_hand", world.affordance_world("obj_cup", "wrap")[0])
-    world.follow(trajectory)            # position control + physics, simulated time
-    world.close_hand("right_hand"); world.held_by("right_hand")  # -> "obj_cup" when both fingers hold it
-    facts = world.perceive()            # Percepts with the vocabulary of rules/README.md
+Usage: ``world = World(SceneSpec.from_dict(scene_description(graph, "cup_table")), seed=0)``, then ``follow(trajectory)``
+(position control + physics, simulated time), ``close_hand("right_hand")``, ``held_by("right_hand")`` (``"obj_cup"``
+when both fingers hold it), ``perceive()`` (Percepts with the vocabulary of rules/README.md).
 
 API (poses are ``(position, quaternion xyzw)`` tuples in the world frame, metres):
 
@@ -19,7 +15,7 @@ API (poses are ``(position, quaternion xyzw)`` tuples in the world frame, metres
   ``step()``, ``step_seconds(s)``, ``sim_time``, ``save_state()`` / ``restore_state(id)``
 - people: ``set_person_hand(person, side, extended)``, ``person_reach(person)`` (side -> held-out hand point),
   ``person_take(person, obj)`` (the person's nearer hand takes ``obj``)
-- liquids: ``liquid_fraction(drink, container)``, ``spill_fraction(drink)``, ``particles[drink]``
+- liquids: ``liquid_fraction(drink, container)``, ``spill_fraction(drink)``, ``particles[drink]``, ``resting`` (drinks at rest)
 - pictures: ``render(png, camera)``, ``start_recording()``, ``frames``, ``save_gif(path)``; ``close()``
 
 For collision checking (``stamp.sim.collision``): ``client``, ``robot`` (:class:`stamp.sim.robot.Robot`), ``robot_id``,
