@@ -356,3 +356,19 @@ def test_a_loaded_tray_is_taken_by_a_grasp_whose_open_fingers_do_not_press_into_
     out = _trial(8, 5, str(Path(__file__).parent / "scenarios" / "case8_milk_tray.toml"), 1.0, None, None, "wide")
     assert out["success"], out["failure"]
     assert out["retries"] <= 1
+
+
+def test_a_free_arm_goes_home_beside_a_level_tray_with_the_waist_straightened_part_way():
+    # case 8 as the wide bench runs it at seed 40: the milk was carried from deep in the fridge and set on
+    # the tray with the waist bent 0.6 rad, and the left hand took the tray with it still bent 0.56. The free
+    # right arm's home is then in the table; straightened all the way home, the waist brings the tray's arm,
+    # following it level, against the robot's own body ("cannot lift the held object or bring the free arm
+    # home before driving", three times). The waist now stops part way where the tray's arm can follow it
+    # no further, with the free arm at home above the table.
+    from pathlib import Path
+
+    from stamp.planner.app.bench_cases import _trial
+
+    out = _trial(8, 40, str(Path(__file__).parent / "scenarios" / "case8_milk_tray.toml"), 1.0, None, None, "wide")
+    assert out["success"], out["failure"]
+    assert out["retries"] <= 1

@@ -205,7 +205,8 @@ def _free_arm_home(ctx: Ctx, rec: Recorder, hand: str, home: bool = True, waist:
     """An empty arm backs off what it let go and goes home (``home`` False: only backs off to where it
     is free; ``waist`` False: with the arm alone), or None. With ``level`` (a hand and the load it holds,
     what rides on it included) the arm goes home with the waist only, those arms keeping their loads
-    level as the waist turns them (:func:`level_with_waist`)."""
+    level as the waist turns them (:func:`level_with_waist`); where they cannot follow the waist all the
+    way home, it is straightened only part of the way (:data:`WAIST_PARTS`), the free arm at its home."""
     pose = ctx.tool_pose(hand)
     axis = matrix_from_quat(pose[1])[:, 2]
     # out of the handle it let go: back along the approach axis (or level, or up), then home; an arm
@@ -227,14 +228,18 @@ def _free_arm_home(ctx: Ctx, rec: Recorder, hand: str, home: bool = True, waist:
                 if dv is None or use_waist:
                     continue  # it must move off, with the arm alone (the carried load's arm plans with the waist)
                 return [timed(ctx, names, back, slow=0.5)]
+            if level:  # the waist straightened all the way, or (its loads' arms cannot follow so far) part of the way
+                for part in (1.0, *WAIST_PARTS):
+                    nw = len(WAIST_JOINTS)
+                    bent = tuple(a + (b - a) * part for a, b in zip(q[:nw], goal[:nw])) + tuple(goal[nw:])
+                    res = plan_path(ctx, rec, names, valid, back[-1], [bent])
+                    whole = level_with_waist(ctx, names, [*back, *res.path[1:]], level) if res.ok else None
+                    if whole is not None:
+                        return [timed(ctx, whole[0], whole[1], slow=0.5)]
+                continue
             res = plan_path(ctx, rec, names, valid, back[-1], [goal])
             if not res.ok:
                 continue
-            if level:
-                whole = level_with_waist(ctx, names, [*back, *res.path[1:]], level)
-                if whole is None:
-                    continue
-                return [timed(ctx, whole[0], whole[1], slow=0.5)]
             return [timed(ctx, names, back, slow=0.5), timed(ctx, names, res.path, slow=0.6)]
     return None
 
@@ -261,6 +266,7 @@ def _home_beside_level_loads(ctx: Ctx, rec: Recorder, msg: BehaviorMessage, hand
     return None if home is None else steps + home
 
 
+WAIST_PARTS = (0.75, 0.5)  # how far a waist bent by a grasp is straightened where its level loads' arms cannot follow it home
 FOLLOW_RAD = 0.05  # the waist and the free arm move at most this much between two waypoints the loads' arms follow
 
 
