@@ -202,13 +202,13 @@ class Resting:
         self.still: dict[str, float] = {}  # container -> seconds its drink and surroundings have been still
         self._since = 0.0
         self._drops: set[int] = set()
-        self._fixed: set[int] = set()  # furniture and people: bodies that never move by themselves
+        self._fixed: set[int] = set()  # furniture without joints: bodies that never move (a door's leaf or a person's arm may)
         self._static: set[int] = set()  # the fixed ones and what rests now
 
     def step(self, world: SimWorld, dt: float) -> None:
         if not self._drops:
             self._drops = {pid for pids in world.particles.values() for pid in pids}
-            self._fixed = {b.id for b in world.bodies.values() if b.spec.mass <= 0}
+            self._fixed = {b.id for b in world.bodies.values() if b.spec.mass <= 0 and not b.revolute}
             self._static = set(self._fixed)
         if self.resting:
             held = {obj for obj, _ in world.grasps.values()}

@@ -93,3 +93,13 @@ def test_a_held_container_is_never_at_rest_and_restoring_a_state_wakes_every_dri
         assert not world.resting.resting
         assert all(_mass(world, p) == liquid.PARTICLE_MASS for d in world.particles.values() for p in d)
         assert math.isclose(_mass(world, world.body_id("obj_juice")), world.bodies["obj_juice"].spec.mass, rel_tol=1e-6)
+
+
+def test_only_furniture_without_joints_is_taken_as_never_moving() -> None:
+    # a door's leaf or a person's arm may swing into a resting container: those bodies count as what can
+    # disturb it (the table, a fixed body with no joint, does not need looking at)
+    with World(spec("drinks_table")) as world:
+        _settled(world)
+        still = world.resting._static
+        assert world.body_id("obj_table") in still
+        assert world.bodies["obj_human"].revolute and world.body_id("obj_human") not in still
