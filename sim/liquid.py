@@ -91,6 +91,12 @@ def _layer(radius: float) -> list[tuple[float, float]]:
     return best or [(0.0, 0.0)]
 
 
+def _body_box(c: Any, body: int) -> tuple[list[float], list[float]]:
+    """The bounding box of every link of ``body`` together: (lower, upper) corners."""
+    links = [c.getAABB(body, link) for link in range(-1, c.getNumJoints(body))]
+    return [min(a[0][i] for a in links) for i in range(3)], [max(a[1][i] for a in links) for i in range(3)]
+
+
 def _colour(spec: BodySpec) -> tuple[float, float, float, float]:
     """The drink's colour: ``extra['liquid_rgba']`` from the ontology, else a neutral brown."""
     rgba = spec.extra.get("liquid_rgba")
@@ -133,8 +139,7 @@ def outside(world: SimWorld, drink: str) -> dict[str, int]:
     tops = []
     for b in world.bodies.values():
         if b.spec.mass <= 0 and not any(p.side for p in b.spec.parts):  # furniture, not people
-            links = [c.getAABB(b.id, link) for link in range(-1, c.getNumJoints(b.id))]
-            tops.append(([min(a[0][i] for a in links) for i in range(3)], [max(a[1][i] for a in links) for i in range(3)]))
+            tops.append(_body_box(c, b.id))
     boxes = _boxes(world)
     out = {"on_furniture": 0, "spilled_off": 0}
     for pid in world.particles.get(drink, []):
@@ -249,11 +254,7 @@ class Resting:
         return math.hypot(*lin) > bound or (body not in self._drops and math.hypot(*ang) > bound)
 
     def _zone(self, world: SimWorld, bid: int) -> tuple[list[float], list[float]]:
-        c = world.client
-        lo, hi = (list(v) for v in c.getAABB(bid, -1))
-        for link in range(c.getNumJoints(bid)):
-            a = c.getAABB(bid, link)
-            lo, hi = [min(u, v) for u, v in zip(lo, a[0])], [max(u, v) for u, v in zip(hi, a[1])]
+        lo, hi = _body_box(world.client, bid)
         return [v - NEAR_M for v in lo], [v + NEAR_M for v in hi]
 
     def _stirred(self, world: SimWorld, bid: int, zone: tuple[list[float], list[float]]) -> bool:

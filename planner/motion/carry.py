@@ -229,8 +229,8 @@ def _free_arm_home(ctx: Ctx, rec: Recorder, hand: str, home: bool = True, waist:
                     continue  # it must move off, with the arm alone (the carried load's arm plans with the waist)
                 return [timed(ctx, names, back, slow=0.5)]
             if level:  # the waist straightened all the way, or (its loads' arms cannot follow so far) part of the way
+                nw = len(WAIST_JOINTS)
                 for part in (1.0, *WAIST_PARTS):
-                    nw = len(WAIST_JOINTS)
                     bent = tuple(a + (b - a) * part for a, b in zip(q[:nw], goal[:nw])) + tuple(goal[nw:])
                     res = plan_path(ctx, rec, names, valid, back[-1], [bent])
                     whole = level_with_waist(ctx, names, [*back, *res.path[1:]], level) if res.ok else None
