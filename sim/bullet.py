@@ -97,6 +97,8 @@ def _quiet_stdout() -> Iterator[None]:
         os.dup2(saved, fd)
         os.close(saved)
 
+GRAVITY = 9.81  # m/s^2, down -z
+
 
 def connect(gui: bool = False) -> Any:
     """A new physics client: DIRECT (headless) unless ``gui`` asks for the window where a display exists.
@@ -108,7 +110,7 @@ def connect(gui: bool = False) -> Any:
             client = bullet_client.BulletClient(connection_mode=pb.GUI)
         else:
             client = bullet_client.BulletClient(connection_mode=pb.DIRECT)
-    client.setGravity(0.0, 0.0, -9.81)
+    client.setGravity(0.0, 0.0, -GRAVITY)
     return client
 
 

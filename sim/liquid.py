@@ -8,7 +8,6 @@ boxes (a particle is in a container when its centre lies inside that container's
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 from stamp.sim import bullet
@@ -20,17 +19,6 @@ from stamp.sim.types import BodySpec
 PARTICLE_RADIUS = 0.0065  # m
 PARTICLE_MASS = 0.002  # kg (a 13 mm drop of water weighs about 1 g; a little heavier settles faster)
 SPACING = 2.05 * PARTICLE_RADIUS
-
-# A drink at rest in a container nothing holds or comes near is put to rest: its particles are made
-# static where they lie, until the container is held, moved or approached (Bullet's own sleeping cannot
-# be relied on: an island sleeps only when every body whose bounding box overlaps it may, and the
-# robot's links, always awake, overlap the table's things).
-REST_SPEED = 0.02  # m/s (and rad/s for the container): slower than this is at rest
-REST_S = 0.5  # s at rest, in a container nothing disturbs, before a drink's particles are made static
-NEAR_M = 0.03  # what moves (the robot, what it holds, a moving drop or body) this near a container disturbs it
-REST_CHECK_S = 0.05  # how often resting drinks are looked for (a disturbance is looked for every step)
-MOVED_M = 0.001  # a resting container moved (pushed, set down elsewhere) this much wakes its drink
-ROBOT_SPEED = 0.005  # m/s (rad/s): a robot link within NEAR_M moving faster than this disturbs
 
 
 def fill(c: Any, world: SimWorld, spec: BodySpec, n: int) -> list[int]:
@@ -91,7 +79,7 @@ def _layer(radius: float) -> list[tuple[float, float]]:
     return best or [(0.0, 0.0)]
 
 
-def _body_box(c: Any, body: int) -> tuple[list[float], list[float]]:
+def body_box(c: Any, body: int) -> tuple[list[float], list[float]]:
     """The bounding box of every link of ``body`` together: (lower, upper) corners."""
     links = [c.getAABB(body, link) for link in range(-1, c.getNumJoints(body))]
     return [min(a[0][i] for a in links) for i in range(3)], [max(a[1][i] for a in links) for i in range(3)]
@@ -103,7 +91,7 @@ def _colour(spec: BodySpec) -> tuple[float, float, float, float]:
     return tuple(rgba) if rgba else (0.45, 0.28, 0.12, 1.0)  # type: ignore[return-value]
 
 
-def _boxes(world: SimWorld) -> list[tuple[str, tuple[tuple[float, ...], tuple[float, ...]], tuple[float, ...]]]:
+def contain_boxes(world: SimWorld) -> list[tuple[str, tuple[tuple[float, ...], tuple[float, ...]], tuple[float, ...]]]:
     """Every contain box now: (container, world -> box transform, half sizes), smallest first."""
     out = []
     for name, b in world.bodies.items():
@@ -117,7 +105,7 @@ def _boxes(world: SimWorld) -> list[tuple[str, tuple[tuple[float, ...], tuple[fl
 
 def counts(world: SimWorld, drink: str) -> dict[str, int]:
     """How many particles of ``drink`` are in each container (key ``spilled`` for the rest)."""
-    boxes = _boxes(world)
+    boxes = contain_boxes(world)
     out: dict[str, int] = {}
     for pid in world.particles.get(drink, []):
         pos = world.client.getBasePositionAndOrientation(pid)[0]
@@ -139,8 +127,8 @@ def outside(world: SimWorld, drink: str) -> dict[str, int]:
     tops = []
     for b in world.bodies.values():
         if b.spec.mass <= 0 and not any(p.side for p in b.spec.parts):  # furniture, not people
-            tops.append(_body_box(c, b.id))
-    boxes = _boxes(world)
+            tops.append(body_box(c, b.id))
+    boxes = contain_boxes(world)
     out = {"on_furniture": 0, "spilled_off": 0}
     for pid in world.particles.get(drink, []):
         pos = c.getBasePositionAndOrientation(pid)[0]
@@ -179,135 +167,3 @@ def mean_height(world: SimWorld, drink: str) -> float:
     """Mean particle height (m): a cheap way to see a liquid settle or pour."""
     ids = world.particles.get(drink, [])
     return sum(world.client.getBasePositionAndOrientation(i)[0][2] for i in ids) / max(1, len(ids)) if ids else math.nan
-
-
-@dataclass
-class _Rest:
-    """A container whose drink is at rest: its particles, where it stood, the masses it had, its surroundings."""
-
-    particles: list[int]
-    pose: tuple[tuple[float, ...], tuple[float, ...]]
-    masses: dict[int, float]  # the container's links (-1: its base) and their masses
-    zone: tuple[list[float], list[float]]  # its bounding box grown by NEAR_M: what moves in there disturbs it
-
-
-class Resting:
-    """Drinks at rest in their containers, made static (particles and container) until disturbed.
-
-    :meth:`step` runs before every physics step. A resting container wakes at once when a hand holds
-    it, it has moved, the robot touches it, or something moving (a link of the robot, what a hand
-    holds, a drop, a body) comes within :data:`NEAR_M` of it. Every :data:`REST_CHECK_S` the movable
-    containers whose drink, body and surroundings have been still for :data:`REST_S` are put to rest.
-    Drops in no container stay dynamic. Made static, a drink keeps where every particle lies: waking
-    it gives back the same physics that Bullet's sleeping would.
-    """
-
-    def __init__(self) -> None:
-        self.resting: dict[str, _Rest] = {}  # container -> its drink at rest
-        self.still: dict[str, float] = {}  # container -> seconds its drink and surroundings have been still
-        self._since = 0.0
-        self._drops: set[int] = set()
-        self._fixed: set[int] = set()  # furniture without joints: bodies that never move (a door's leaf or a person's arm may)
-        self._static: set[int] = set()  # the fixed ones and what rests now
-
-    def step(self, world: SimWorld, dt: float) -> None:
-        if not self._drops:
-            self._drops = {pid for pids in world.particles.values() for pid in pids}
-            self._fixed = {b.id for b in world.bodies.values() if b.spec.mass <= 0 and not b.revolute}
-            self._static = set(self._fixed)
-        if self.resting:
-            held = {obj for obj, _ in world.grasps.values()}
-            for name in [n for n, r in self.resting.items() if n in held or self._disturbed(world, n, r)]:
-                self.wake(world, name)
-        self._since += dt
-        if self._since >= REST_CHECK_S - 1e-9:
-            self._settle(world, self._since)
-            self._since = 0.0
-
-    def wake(self, world: SimWorld, name: str | None = None) -> None:
-        """Make the drink resting in ``name`` (in every container if None) and its container dynamic again."""
-        c = world.client
-        for n in ([name] if name is not None else list(self.resting)):
-            rest = self.resting.pop(n)
-            bid = world.body_id(n)
-            for link, mass in rest.masses.items():
-                c.changeDynamics(bid, link, mass=mass)
-                c.changeDynamics(bid, link, activationState=bullet.ACTIVATION_STATE_WAKE_UP)
-            for pid in rest.particles:
-                c.changeDynamics(pid, -1, mass=PARTICLE_MASS)
-                c.changeDynamics(pid, -1, activationState=bullet.ACTIVATION_STATE_WAKE_UP)
-            self._static -= {bid, *rest.particles}
-            self.still.pop(n, None)
-
-    def _moving(self, world: SimWorld, body: int, link: int) -> bool:
-        """Whether ``link`` of ``body`` moves faster than :data:`ROBOT_SPEED` (the robot) or :data:`REST_SPEED`
-        (a drop's spin where it lies does not count)."""
-        if body in self._static:
-            return False
-        c = world.client
-        if link >= 0:
-            state = c.getLinkState(body, link, computeLinkVelocity=1)
-            lin, ang = state[6], state[7]
-        else:
-            lin, ang = c.getBaseVelocity(body)
-        bound = ROBOT_SPEED if body == world.robot_id else REST_SPEED
-        return math.hypot(*lin) > bound or (body not in self._drops and math.hypot(*ang) > bound)
-
-    def _zone(self, world: SimWorld, bid: int) -> tuple[list[float], list[float]]:
-        lo, hi = _body_box(world.client, bid)
-        return [v - NEAR_M for v in lo], [v + NEAR_M for v in hi]
-
-    def _stirred(self, world: SimWorld, bid: int, zone: tuple[list[float], list[float]]) -> bool:
-        """Whether the robot touches body ``bid`` or something moving is in ``zone`` (around it)."""
-        c = world.client
-        if c.getContactPoints(bodyA=bid, bodyB=world.robot_id):
-            return True
-        near = c.getOverlappingObjects(*zone) or ()
-        return any(body != bid and body not in self._static and self._moving(world, body, link) for body, link in near)
-
-    def _disturbed(self, world: SimWorld, name: str, rest: _Rest) -> bool:
-        bid = world.body_id(name)
-        p, q = world.client.getBasePositionAndOrientation(bid)
-        if math.dist(p, rest.pose[0]) > MOVED_M or abs(sum(a * b for a, b in zip(q, rest.pose[1]))) < math.cos(MOVED_M):
-            return True
-        return self._stirred(world, bid, rest.zone)
-
-    def _settle(self, world: SimWorld, elapsed: float) -> None:
-        c = world.client
-        held = {obj for obj, _ in world.grasps.values()}
-        boxes = [box for box in _boxes(world) if box[0] not in self.resting and box[0] not in held
-                 and world.bodies[box[0]].spec.mass > 0]
-        inside: dict[str, list[int]] = {}
-        fast: set[str] = set()
-        for pid in self._drops:
-            if pid in self._static:
-                continue
-            pos = c.getBasePositionAndOrientation(pid)[0]
-            for name, (ip, iq), half in boxes:
-                local, _ = bullet.multiply(ip, iq, pos, (0, 0, 0, 1))
-                if all(abs(local[i]) <= half[i] for i in range(3)):
-                    inside.setdefault(name, []).append(pid)
-                    if math.hypot(*c.getBaseVelocity(pid)[0]) > REST_SPEED:
-                        fast.add(name)
-                    break
-        for name in [n for n in self.still if n not in inside]:
-            self.still.pop(name)
-        for name, pids in inside.items():
-            bid = world.body_id(name)
-            zone = self._zone(world, bid)
-            if name in fast or self._moving(world, bid, -1) or self._stirred(world, bid, zone):
-                self.still.pop(name, None)
-                continue
-            self.still[name] = self.still.get(name, 0.0) + elapsed
-            if self.still[name] < REST_S - 1e-9:
-                continue
-            masses = {link: c.getDynamicsInfo(bid, link)[0] for link in range(-1, c.getNumJoints(bid))}
-            for pid in pids:
-                c.resetBaseVelocity(pid, (0, 0, 0), (0, 0, 0))
-                c.changeDynamics(pid, -1, mass=0.0)
-            c.resetBaseVelocity(bid, (0, 0, 0), (0, 0, 0))
-            for link in masses:
-                c.changeDynamics(bid, link, mass=0.0)
-            self.resting[name] = _Rest(pids, c.getBasePositionAndOrientation(bid), masses, zone)
-            self._static |= {bid, *pids}
-            self.still.pop(name, None)

@@ -15,7 +15,7 @@ API (poses are ``(position, quaternion xyzw)`` tuples in the world frame, metres
   ``step()``, ``step_seconds(s)``, ``sim_time``, ``save_state()`` / ``restore_state(id)``
 - people: ``set_person_hand(person, side, extended)``, ``person_reach(person)`` (side -> held-out hand point),
   ``person_take(person, obj)`` (the person's nearer hand takes ``obj``)
-- liquids: ``liquid_fraction(drink, container)``, ``spill_fraction(drink)``, ``particles[drink]``, ``resting`` (drinks at rest)
+- liquids: ``liquid_fraction(drink, container)``, ``spill_fraction(drink)``, ``particles[drink]``, ``resting`` (drinks made static)
 - pictures: ``render(png, camera)``, ``start_recording()``, ``frames``, ``save_gif(path)``; ``close()``
 
 For collision checking (``stamp.sim.collision``): ``client``, ``robot`` (:class:`stamp.sim.robot.Robot`), ``robot_id``,
@@ -29,7 +29,7 @@ import math
 import random
 from typing import Any, Sequence
 
-from stamp.sim import bullet, execute, liquid, perception, render
+from stamp.sim import bullet, execute, liquid, perception, render, resting
 from stamp.sim.bodies import Built, build
 from stamp.sim.errors import SimError
 from stamp.sim.robot import Robot
@@ -88,7 +88,7 @@ class World:
             if spec.liquid_particles > 0:
                 self.particles.setdefault(spec.liquid or spec.name, []).extend(
                     liquid.fill(self.client, self, spec, spec.liquid_particles))
-        self.resting = liquid.Resting()  # drinks at rest in their containers (made static until disturbed)
+        self.resting = resting.Resting()  # drinks at rest in their containers or riding in held ones (made static)
         if self.particles:
             liquid.allow_sleep(self)
         self.grasps: dict[str, tuple[str, int]] = {}  # hand -> (object name, constraint id); "person:side" for people
@@ -424,9 +424,9 @@ class World:
 
     def step(self) -> None:
         """One physics step (records a frame when a recording is running)."""
-        if self.particles:  # before the step: a drink disturbed now moves with what disturbs it
-            self.resting.step(self, TIME_STEP)
+        self.resting.step(self, TIME_STEP)  # before the step: a drink disturbed now moves with what disturbs it
         self.client.stepSimulation()
+        self.resting.carry(self)  # after it: a drink riding in a held container has gone where that went
         self.sim_time += TIME_STEP
         if self.recorder is not None:
             self.recorder.tick(self)

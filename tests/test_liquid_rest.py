@@ -7,7 +7,7 @@ import math
 
 from test_sim_world import spec
 
-from stamp.sim import bullet, liquid
+from stamp.sim import bullet, liquid, resting
 from stamp.sim.world import World
 
 
@@ -16,7 +16,7 @@ def _mass(world: World, body: int) -> float:
 
 
 def _settled(world: World) -> None:
-    world.step_seconds(liquid.REST_S + 3 * liquid.REST_CHECK_S + 0.5)
+    world.step_seconds(resting.REST_S + 3 * resting.REST_CHECK_S + 0.5)
 
 
 def test_a_still_drink_comes_to_rest_where_it_lies_and_the_rest_is_undone_by_waking_it() -> None:
