@@ -26,6 +26,7 @@ class SimWorld(Protocol):
     grasp_parent: dict[str, tuple[int, int]]
     grasp_link: dict[str, int]
     sim_time: float
+    resting: Any  # stamp.sim.resting.Resting: drinks made static, and where a riding drink's particles are
 
     def step(self) -> None: ...
     def built(self, name: str) -> Built: ...

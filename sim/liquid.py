@@ -108,7 +108,7 @@ def counts(world: SimWorld, drink: str) -> dict[str, int]:
     boxes = contain_boxes(world)
     out: dict[str, int] = {}
     for pid in world.particles.get(drink, []):
-        pos = world.client.getBasePositionAndOrientation(pid)[0]
+        pos = world.resting.position(world, pid)
         where = "spilled"
         for name, (ip, iq), half in boxes:
             local, _ = bullet.multiply(ip, iq, pos, (0, 0, 0, 1))
@@ -131,7 +131,7 @@ def outside(world: SimWorld, drink: str) -> dict[str, int]:
     boxes = contain_boxes(world)
     out = {"on_furniture": 0, "spilled_off": 0}
     for pid in world.particles.get(drink, []):
-        pos = c.getBasePositionAndOrientation(pid)[0]
+        pos = world.resting.position(world, pid)
         if any(all(abs(v) <= half[i] for i, v in enumerate(bullet.multiply(ip, iq, pos, (0, 0, 0, 1))[0]))
                for _, (ip, iq), half in boxes):
             continue
@@ -166,4 +166,4 @@ def spilled(world: SimWorld, drink: str) -> float:
 def mean_height(world: SimWorld, drink: str) -> float:
     """Mean particle height (m): a cheap way to see a liquid settle or pour."""
     ids = world.particles.get(drink, [])
-    return sum(world.client.getBasePositionAndOrientation(i)[0][2] for i in ids) / max(1, len(ids)) if ids else math.nan
+    return sum(world.resting.position(world, i)[2] for i in ids) / max(1, len(ids)) if ids else math.nan

@@ -123,6 +123,7 @@ def _segmentation(world: SimWorld, cam: Camera, size: tuple[int, int]) -> Any:
 
 def snapshot(world: SimWorld, path: str | None = None, camera: Camera | None = None, size: tuple[int, int] = (640, 480)) -> Any:
     """Render an RGB image (H x W x 3 uint8); write it to ``path`` as PNG when given."""
+    world.resting.show(world)  # a drink riding in a held container, drawn where it rides
     cam = camera or default_camera(world)
     w, h = size
     view = world.client.computeViewMatrixFromYawPitchRoll(cam.target, cam.distance, cam.yaw, cam.pitch, 0.0, 2)
@@ -184,6 +185,7 @@ class Recorder:
         if world.sim_time < self._next:
             return
         self._next = world.sim_time + self.every_s
+        world.resting.show(world)  # a drink riding in a held container, drawn where it rides
         if self.camera is None:  # choose the view once: the same camera for every frame of a clip
             self.camera = default_camera(world)
         if self._mats is None:

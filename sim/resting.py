@@ -28,15 +28,18 @@ REST_CHECK_S = 0.05  # how often resting drinks are looked for
 LOOK_STEPS = 2  # what comes near a resting drink is looked for every this many steps (a hold or a move, every step)
 MOVED_M = 0.001  # a resting container moved (pushed, set down elsewhere) this much wakes its drink
 ROBOT_SPEED = 0.005  # m/s (rad/s): a robot link within NEAR_M moving faster than this disturbs
-# A drink calm in a held container rides with it: its particles move with the container (static, out of
-# the way during each step, their mass added to the container's) while the container, tilted and accelerated, is within
-# RIDE_TILT of the drink's level surface, and within the tilt at which that level surface would come to a
-# drop's size below the lowest point of the rim. Past either (a pour begins, a jolt), every particle is
-# given back its place and the container's velocity there, and flows again.
+# A drink calm in a held container rides with it: its particles move with the container (static, their
+# mass added to the container's) while the container, tilted and accelerated, is within RIDE_TILT of the
+# drink's level surface, and within the tilt at which that level surface would come to a drop's size below
+# the lowest point of the rim. Past either (a pour begins, a jolt), every particle is given back its place
+# and the container's velocity there, and flows again. While it rides, a particle's place is its place in
+# the container (``Resting.position``); the body itself waits far from everything (PARK) and is put in that
+# place only for a picture or a snapshot (``Resting.show``): a collision filter would break saveState, and
+# moving 40 static bodies in and out around every step costs a third of the step.
 RIDE_TILT = 0.55  # rad: a little over the 30 degrees a carry may tilt a drink (planner/motion/pour.py)
 RIDE_LAG_S = 0.1  # s: the container's acceleration is averaged over this (a drink's surface lags behind jolts)
 RIDE_S = 0.2  # s calm in a held container before its drink rides
-PARK = (0.0, 0.0, -100.0)  # where a riding drink's particles are during a step, far from everything
+PARK = (0.0, 0.0, -100.0)  # where a riding drink's particle bodies wait, far from everything
 
 
 @dataclass
@@ -87,6 +90,8 @@ class Resting:
         self._drops: set[int] = set()
         self._fixed: set[int] = set()  # furniture without joints: bodies that never move (a door's leaf or a person's arm may)
         self._static: set[int] = set()  # the fixed ones and what rests or rides now
+        self._riders: dict[int, tuple[str, tuple[float, ...]]] = {}  # riding particle -> (its container, its place in it)
+        self._shown = False  # the riding particles' bodies are in their places (not parked)
 
     def step(self, world: SimWorld, dt: float) -> None:
         if not world.particles:
@@ -108,17 +113,28 @@ class Resting:
             self._settle(world, self._since)
             self._board(world, self._since)
             self._since = 0.0
-        for ride in self.riding.values():  # out of the way of the step (a collision filter would break saveState)
-            for k, pid in enumerate(ride.particles):
-                world.client.resetBasePositionAndOrientation(pid, (PARK[0] + k * SPACING, PARK[1], PARK[2]), (0, 0, 0, 1))
+        if self._shown:  # out of the way of the step again
+            self._park(world)
 
-    def carry(self, world: SimWorld) -> None:
-        """After a physics step: every riding particle is put back where its container has taken it."""
-        c = world.client
-        for name, ride in self.riding.items():
-            p, q = c.getBasePositionAndOrientation(world.body_id(name))
-            for pid, local in zip(ride.particles, ride.local):
-                c.resetBasePositionAndOrientation(pid, bullet.multiply(p, q, local, (0, 0, 0, 1))[0], (0, 0, 0, 1))
+    def position(self, world: SimWorld, pid: int) -> tuple[float, ...]:
+        """Where particle ``pid`` is: a riding one at its place in its container, any other where Bullet has it."""
+        ride = self._riders.get(pid)
+        if ride is None:
+            return tuple(world.client.getBasePositionAndOrientation(pid)[0])
+        name, local = ride
+        p, q = world.client.getBasePositionAndOrientation(world.body_id(name))
+        return bullet.multiply(p, q, local, (0, 0, 0, 1))[0]
+
+    def show(self, world: SimWorld) -> None:
+        """Put every riding particle's body in its place, for a picture or a snapshot (until the next step)."""
+        for pid in self._riders:
+            world.client.resetBasePositionAndOrientation(pid, self.position(world, pid), (0, 0, 0, 1))
+        self._shown = bool(self._riders)
+
+    def _park(self, world: SimWorld) -> None:
+        for k, pid in enumerate(self._riders):
+            world.client.resetBasePositionAndOrientation(pid, (PARK[0] + k * SPACING, PARK[1], PARK[2]), (0, 0, 0, 1))
+        self._shown = False
 
     def wake(self, world: SimWorld, name: str | None = None) -> None:
         """Make the drink resting or riding in ``name`` (in every container if None) dynamic again, and its container."""
@@ -157,6 +173,7 @@ class Resting:
             c.changeDynamics(pid, -1, mass=PARTICLE_MASS)
             c.resetBaseVelocity(pid, vel, (0, 0, 0))
             c.changeDynamics(pid, -1, activationState=bullet.ACTIVATION_STATE_WAKE_UP)
+            self._riders.pop(pid)
         self._static -= set(ride.particles)
         self.calm.pop(name, None)
 
@@ -232,6 +249,8 @@ class Resting:
         c.changeDynamics(bid, -1, mass=mass + PARTICLE_MASS * len(pids))  # the arm still carries the drink's weight
         in_base = bullet.multiply((0, 0, 0), iq, (0, 0, 0), box_q)[1]
         self.riding[name] = _Ride(pids, local, in_base, tilt, mass, c.getBaseVelocity(bid)[0], [0.0, 0.0, 0.0])
+        self._riders.update((pid, (name, loc)) for pid, loc in zip(pids, local))
+        self._park(world)
         self._static |= set(pids)
         self.calm.pop(name, None)
 

@@ -426,13 +426,13 @@ class World:
         """One physics step (records a frame when a recording is running)."""
         self.resting.step(self, TIME_STEP)  # before the step: a drink disturbed now moves with what disturbs it
         self.client.stepSimulation()
-        self.resting.carry(self)  # after it: a drink riding in a held container has gone where that went
         self.sim_time += TIME_STEP
         if self.recorder is not None:
             self.recorder.tick(self)
 
     def save_state(self) -> int:
         """Snapshot of the physics and of the grasps; give it to :meth:`restore_state`."""
+        self.resting.show(self)  # a riding drink's particles where they ride
         sid = int(self.client.saveState())
         self._saved = getattr(self, "_saved", {})
         self._saved[sid] = (dict(self.grasps), dict(self.grasp_parent), dict(self.grasp_link), self.sim_time)

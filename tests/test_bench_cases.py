@@ -77,3 +77,22 @@ def test_per_call_figures() -> None:
     assert row["knowledge_reasoning_per_call_s"] == pytest.approx(0.005)
     assert row["motion_planning_per_call_s"] == pytest.approx(0.2)
     assert "| 1 | 5.0 ms (8) | 2.0 ms (2) | 200.0 ms (3) |" in per_call_markdown([row])
+
+
+def test_a_pour_case_is_held_to_its_pace_and_quality() -> None:
+    # a pour: the robot's simulated movement at least 5x the run's wall time, 90% poured, 10% spilled at worst
+    def pour(seed: int, wall: float, poured: float = 1.0, spill: float = 0.0) -> dict:
+        t = _trial(seed, True, 0.008, 0.4, movement=20.0)
+        t["timings"]["total"] = wall
+        t["metrics"] = {"poured_fraction": poured, "spill_fraction": spill}
+        return t
+
+    fast = _summary(6, [pour(0, 3.0), pour(1, 4.0), pour(2, 3.5)])
+    assert fast["pace"] == pytest.approx(20.0 / 3.5) and fast["pours"] == 3
+    assert "pour" not in target_lines([fast])[0]
+    slow = _summary(6, [pour(0, 5.0, poured=0.85), pour(1, 4.5, spill=0.2), pour(2, 4.2)])
+    line = target_lines([slow])[0]
+    assert "a pour at 4.4x real time < 5x" in line
+    assert "a pour 85% poured < 90%" in line and "a pour 20% spilled > 10%" in line
+    plain = _summary(1, [_trial(0, True, 0.008, 0.4)])  # no pour: no pace asked of it
+    assert plain["pours"] == 0 and "pour" not in target_lines([plain])[0]

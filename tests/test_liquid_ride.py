@@ -29,7 +29,7 @@ def _in_place(world: World, name: str) -> list[tuple[float, ...]]:
     """The drink's particles in the container's frame."""
     c = world.client
     ip, iq = bullet.invert(*c.getBasePositionAndOrientation(world.body_id(name)))
-    return [bullet.multiply(ip, iq, c.getBasePositionAndOrientation(p)[0], (0, 0, 0, 1))[0] for p in world.resting.riding[name].particles]
+    return [bullet.multiply(ip, iq, world.resting.position(world, p), (0, 0, 0, 1))[0] for p in world.resting.riding[name].particles]
 
 
 def test_a_calm_drink_in_a_held_container_rides_with_it_and_its_weight_stays_on_the_container() -> None:
@@ -51,6 +51,12 @@ def test_a_calm_drink_in_a_held_container_rides_with_it_and_its_weight_stays_on_
         moved = _in_place(world, "obj_juice")
         assert max(math.dist(a, b) for a, b in zip(before, moved)) < 0.01  # it went along, where it was in the carton
         assert liquid.fraction_in(world, "obj_juice", "obj_juice") == 1.0
+        # the bodies wait out of the way of the physics, and are drawn where they ride
+        assert all(c.getBasePositionAndOrientation(p)[0][2] < -50 for p in drops)
+        world.render(size=(64, 48))
+        assert [c.getBasePositionAndOrientation(p)[0] for p in drops] == [world.resting.position(world, p) for p in drops]
+        world.step()
+        assert all(c.getBasePositionAndOrientation(p)[0][2] < -50 for p in drops)
 
 
 def test_tipped_past_the_ride_tilt_the_drink_flows_again_and_pours() -> None:
@@ -127,7 +133,6 @@ def test_the_ride_tilt_is_smaller_where_the_drink_fills_its_container_near_the_r
     with World(spec("drinks_table")) as world:
         _riding(world)
         ride = world.resting.riding["obj_juice"]
-        c = world.client
         box = next(b for b in liquid.contain_boxes(world) if b[0] == "obj_juice")
-        top = max(bullet.multiply(*box[1], c.getBasePositionAndOrientation(p)[0], (0, 0, 0, 1))[0][2] for p in ride.particles)
+        top = max(bullet.multiply(*box[1], world.resting.position(world, p), (0, 0, 0, 1))[0][2] for p in ride.particles)
         assert math.isclose(ride.tilt, resting.ride_tilt(box[2], top))

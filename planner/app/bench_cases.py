@@ -39,7 +39,8 @@ SUCCESS_TARGET = 0.98  # every case (issue 12: 49 of 50 trials)
 PER_CALL_TARGETS = {"knowledge_reasoning": 0.005, "task_planning": 0.020}  # one call inside a run (issue 14)
 RUN_TARGETS = {"motion_planning": 1.0}  # the sum over a run's calls
 PER_CALL = ("knowledge_reasoning", "task_planning", "motion_planning")
-TOGETHER_TARGET_S = 60.0  # issue 6: the eight cases together, headless, on this machine
+TOGETHER_TARGET_S = 40.0  # issue 14 (60 s in issue 6): the eight cases together, headless, on this machine
+POUR_TARGETS = {"pace": 5.0, "poured_fraction": 0.90, "spill_fraction": 0.10}  # a pour (issue 14): x real time, worst trial
 
 
 def parse_cases(text: str) -> list[int]:
@@ -122,6 +123,13 @@ def _summary(case: int, trials: list[dict[str, Any]]) -> dict[str, Any]:
         counts = [t["calls"][m] for t in trials if t.get("calls", {}).get(m)]
         row[f"{m}_calls"] = statistics.median(counts) if counts else None
     row["failures"] = sorted({t["failure"] for t in trials if not t["success"] and t.get("failure")})[:5]
+    # how much faster than real time a run goes: the robot's simulated movement over the run's wall time
+    paces = [t["timings"]["robot_movement"] / t["timings"]["total"] for t in trials if t.get("timings", {}).get("total")]
+    row["pace"] = statistics.median(paces) if paces else None
+    poured = [t["metrics"] for t in trials if t["success"] and "poured_fraction" in t.get("metrics", {})]
+    row["pours"] = len(poured)  # a pour's quality, over the trials that poured: the worst one
+    row["poured_fraction_min"] = min(m["poured_fraction"] for m in poured) if poured else None
+    row["spill_fraction_max"] = max(m.get("spill_fraction", 0.0) for m in poured) if poured else None
     return row
 
 
@@ -146,13 +154,14 @@ def table_markdown(rows: Iterable[dict[str, Any]]) -> str:
 
 def per_call_markdown(rows: Iterable[dict[str, Any]]) -> str:
     """Each module's time per call (median over trials of a run's sum / its calls) and calls per run."""
-    lines = ["| case | reasoning per call (calls) | task planning per call (calls) | motion planning per call (calls) |",
-             "|---|---|---|---|"]
+    lines = ["| case | reasoning per call (calls) | task planning per call (calls) | motion planning per call (calls) | pace (x real time) |",
+             "|---|---|---|---|---|"]
     for r in rows:
         cells = []
         for m in PER_CALL:
             v, n = r.get(f"{m}_per_call_s"), r.get(f"{m}_calls")
             cells.append("-" if v is None else f"{v * 1000:.1f} ms ({n:g})")
+        cells.append("-" if r.get("pace") is None else f"{r['pace']:.1f}x")
         lines.append(f"| {r['case']} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -171,6 +180,14 @@ def target_lines(rows: Iterable[dict[str, Any]]) -> list[str]:
             v = r.get(f"{m}_s")
             if v is None or v > bound:
                 misses.append(f"{m} {_fmt(v)} > {bound:g} s")
+        if r.get("pours"):
+            pace, poured, spill = r.get("pace"), r["poured_fraction_min"], r["spill_fraction_max"]
+            if pace is None or pace < POUR_TARGETS["pace"]:
+                misses.append(f"a pour at {pace or 0:.1f}x real time < {POUR_TARGETS['pace']:g}x")
+            if poured < POUR_TARGETS["poured_fraction"]:
+                misses.append(f"a pour {poured:.0%} poured < {POUR_TARGETS['poured_fraction']:.0%}")
+            if spill > POUR_TARGETS["spill_fraction"]:
+                misses.append(f"a pour {spill:.0%} spilled > {POUR_TARGETS['spill_fraction']:.0%}")
         mv = r.get("robot_movement_s")
         if mv is None or mv > PAPER[r["case"]][4]:
             misses.append(f"robot movement {_fmt(mv)} > paper {PAPER[r['case']][4]} s")
