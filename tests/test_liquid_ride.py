@@ -4,6 +4,7 @@ until the container tilts or jolts it off level; then every particle flows again
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from test_sim_world import spec
 
@@ -25,6 +26,14 @@ def _riding(world: World, name: str = "obj_juice") -> None:
     raise AssertionError(f"the drink in {name} never rode")
 
 
+def _riding_juice(world: World) -> tuple[Any, int, float]:
+    """The juice held until its drink rides: the client, the carton's body and its own mass."""
+    juice = world.body_id("obj_juice")
+    own = _mass(world, juice)
+    _riding(world)
+    return world.client, juice, own
+
+
 def _in_place(world: World, name: str) -> list[tuple[float, ...]]:
     """The drink's particles in the container's frame."""
     c = world.client
@@ -34,10 +43,7 @@ def _in_place(world: World, name: str) -> list[tuple[float, ...]]:
 
 def test_a_calm_drink_in_a_held_container_rides_with_it_and_its_weight_stays_on_the_container() -> None:
     with World(spec("drinks_table")) as world:
-        c = world.client
-        juice = world.body_id("obj_juice")
-        own = _mass(world, juice)
-        _riding(world)
+        c, juice, own = _riding_juice(world)
         drops = world.particles["obj_juice"]
         assert set(world.resting.riding["obj_juice"].particles) == set(drops)
         assert all(_mass(world, p) == 0.0 for p in drops)
@@ -61,10 +67,7 @@ def test_a_calm_drink_in_a_held_container_rides_with_it_and_its_weight_stays_on_
 
 def test_tipped_past_the_ride_tilt_the_drink_flows_again_and_pours() -> None:
     with World(spec("drinks_table")) as world:
-        c = world.client
-        juice = world.body_id("obj_juice")
-        own = _mass(world, juice)
-        _riding(world)
+        c, juice, own = _riding_juice(world)
         (x, y, z), _ = c.getBasePositionAndOrientation(juice)
         c.resetBasePositionAndOrientation(juice, (x, y, z + 0.05), bullet.quat_from_rpy((resting.RIDE_TILT + 0.1, 0, 0)))
         world.step()
