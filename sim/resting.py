@@ -166,12 +166,9 @@ class Resting:
         c.changeDynamics(bid, -1, mass=ride.mass)
         for pid, local in zip(ride.particles, ride.local):
             pos = bullet.multiply(p, q, local, (0, 0, 0, 1))[0]
-            r = [a - b for a, b in zip(pos, p)]
-            vel = [lin[0] + ang[1] * r[2] - ang[2] * r[1], lin[1] + ang[2] * r[0] - ang[0] * r[2],
-                   lin[2] + ang[0] * r[1] - ang[1] * r[0]]
             c.resetBasePositionAndOrientation(pid, pos, (0, 0, 0, 1))
             c.changeDynamics(pid, -1, mass=PARTICLE_MASS)
-            c.resetBaseVelocity(pid, vel, (0, 0, 0))
+            c.resetBaseVelocity(pid, _velocity_at(lin, ang, p, pos), (0, 0, 0))
             c.changeDynamics(pid, -1, activationState=bullet.ACTIVATION_STATE_WAKE_UP)
             self._riders.pop(pid)
         self._static -= set(ride.particles)
@@ -197,14 +194,7 @@ class Resting:
             self.calm.clear()
             return
         c = world.client
-        inside: dict[str, list[int]] = {}
-        for pid in self._drops - self._static:
-            pos = c.getBasePositionAndOrientation(pid)[0]
-            for name, (ip, iq), half in boxes:
-                local, _ = bullet.multiply(ip, iq, pos, (0, 0, 0, 1))
-                if all(abs(local[i]) <= half[i] for i in range(3)):
-                    inside.setdefault(name, []).append(pid)
-                    break
+        inside = self._inside(world, boxes)
         for name in [n for n in self.calm if n not in inside]:
             self.calm.pop(name)
         for name, (ip, iq), half in boxes:
@@ -230,9 +220,7 @@ class Resting:
         lin, ang = c.getBaseVelocity(bid)
         squares = 0.0
         for pid in pids:
-            r = [a - b for a, b in zip(c.getBasePositionAndOrientation(pid)[0], p)]
-            with_it = (lin[0] + ang[1] * r[2] - ang[2] * r[1], lin[1] + ang[2] * r[0] - ang[0] * r[2],
-                       lin[2] + ang[0] * r[1] - ang[1] * r[0])
+            with_it = _velocity_at(lin, ang, p, c.getBasePositionAndOrientation(pid)[0])
             squares += math.dist(c.getBaseVelocity(pid)[0], with_it) ** 2
         return math.sqrt(squares / len(pids)) <= REST_SPEED
 
@@ -299,13 +287,10 @@ class Resting:
             return True
         return look and self._stirred(world, bid, rest.zone)
 
-    def _settle(self, world: SimWorld, elapsed: float) -> None:
+    def _inside(self, world: SimWorld, boxes: list[tuple[str, tuple[tuple[float, ...], tuple[float, ...]], tuple[float, ...]]]) -> dict[str, list[int]]:
+        """The drops neither resting nor riding, by the contain box (of ``boxes``, smallest first) they are in."""
         c = world.client
-        held = {obj for obj, _ in world.grasps.values()}
-        boxes = [box for box in contain_boxes(world) if box[0] not in self.resting and box[0] not in held
-                 and world.bodies[box[0]].spec.mass > 0]
         inside: dict[str, list[int]] = {}
-        squares: dict[str, float] = {}  # container -> the sum of its drink's squared speeds
         for pid in self._drops:
             if pid in self._static:
                 continue
@@ -314,15 +299,23 @@ class Resting:
                 local, _ = bullet.multiply(ip, iq, pos, (0, 0, 0, 1))
                 if all(abs(local[i]) <= half[i] for i in range(3)):
                     inside.setdefault(name, []).append(pid)
-                    squares[name] = squares.get(name, 0.0) + sum(v * v for v in c.getBaseVelocity(pid)[0])
                     break
+        return inside
+
+    def _settle(self, world: SimWorld, elapsed: float) -> None:
+        c = world.client
+        held = {obj for obj, _ in world.grasps.values()}
+        boxes = [box for box in contain_boxes(world) if box[0] not in self.resting and box[0] not in held
+                 and world.bodies[box[0]].spec.mass > 0]
+        inside = self._inside(world, boxes)
         for name in [n for n in self.still if n not in inside]:
             self.still.pop(name)
         for name, pids in inside.items():
             bid = world.body_id(name)
             zone = self._zone(world, bid)
             # the drink as a whole (its root-mean-square speed: a drop the solver jiggles in the pile is no flow)
-            flowing = math.sqrt(squares[name] / len(pids)) > REST_SPEED
+            squares = sum(v * v for pid in pids for v in c.getBaseVelocity(pid)[0])
+            flowing = math.sqrt(squares / len(pids)) > REST_SPEED
             if flowing or self._speed(world, bid, -1) > 0 or self._stirred(world, bid, zone, frozenset(pids)):
                 self.still.pop(name, None)
                 continue
@@ -339,6 +332,13 @@ class Resting:
             self.resting[name] = _Rest(pids, c.getBasePositionAndOrientation(bid), masses, zone)
             self._static |= {bid, *pids}
             self.still.pop(name, None)
+
+
+def _velocity_at(lin: tuple[float, ...], ang: tuple[float, ...], centre: tuple[float, ...], point: tuple[float, ...]) -> tuple[float, ...]:
+    """The velocity of ``point`` of a rigid body whose ``centre`` moves at ``lin`` and which spins at ``ang``."""
+    r = [a - b for a, b in zip(point, centre)]
+    return (lin[0] + ang[1] * r[2] - ang[2] * r[1], lin[1] + ang[2] * r[0] - ang[0] * r[2],
+            lin[2] + ang[0] * r[1] - ang[1] * r[0])
 
 
 def _off_level(q: tuple[float, ...], acc: tuple[float, ...] | list[float] = (0.0, 0.0, 0.0)) -> float:

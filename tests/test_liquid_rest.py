@@ -19,6 +19,13 @@ def _settled(world: World) -> None:
     world.step_seconds(resting.REST_S + 3 * resting.REST_CHECK_S + 0.5)
 
 
+def _resting(world: World, name: str) -> int:
+    """Step until the drinks rest; ``name`` must be among them. Its body id."""
+    _settled(world)
+    assert name in world.resting.resting
+    return world.body_id(name)
+
+
 def test_a_still_drink_comes_to_rest_where_it_lies_and_the_rest_is_undone_by_waking_it() -> None:
     with World(spec("drinks_table")) as world:
         c = world.client
@@ -40,10 +47,7 @@ def test_a_still_drink_comes_to_rest_where_it_lies_and_the_rest_is_undone_by_wak
 
 def test_a_resting_container_moved_wakes_and_falls_with_its_drink() -> None:
     with World(spec("drinks_table")) as world:
-        c = world.client
-        juice = world.body_id("obj_juice")
-        _settled(world)
-        assert "obj_juice" in world.resting.resting
+        c, juice = world.client, _resting(world, "obj_juice")
         (x, y, z), q = c.getBasePositionAndOrientation(juice)
         for body in (juice, *world.particles["obj_juice"]):  # lifted with its drink by something the sim does not see
             (bx, by, bz), bq = c.getBasePositionAndOrientation(body)
@@ -57,10 +61,7 @@ def test_a_resting_container_moved_wakes_and_falls_with_its_drink() -> None:
 
 def test_a_body_moving_towards_a_resting_container_wakes_it_before_it_arrives() -> None:
     with World(spec("drinks_table")) as world:
-        c = world.client
-        pot = world.body_id("obj_coffee")
-        _settled(world)
-        assert "obj_coffee" in world.resting.resting
+        c, pot = world.client, _resting(world, "obj_coffee")
         lo, hi = c.getAABB(pot, -1)
         centre = [(a + b) / 2 for a, b in zip(lo, hi)]
         ball = c.createMultiBody(0.05, c.createCollisionShape(bullet.GEOM_SPHERE, radius=0.02),
