@@ -7,6 +7,7 @@ here, so no module-global PyBullet connection exists and two Worlds in one proce
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import sys
 from typing import Any, Iterator
@@ -61,7 +62,21 @@ def _import_pybullet() -> tuple[Any, Any]:
 pb, bullet_client = _import_pybullet()
 
 
-Client = bullet_client.BulletClient
+class Client(bullet_client.BulletClient):  # type: ignore[misc]
+    """A BulletClient that binds each PyBullet function to its client once.
+
+    The base class builds a new ``functools.partial`` on every attribute look-up (about 1 us, and
+    a physics step makes tens of them: a motor command per joint). The bound function is kept on
+    the instance, so later look-ups are plain attribute reads. ``disconnect`` is not kept: looking it
+    up is what marks the client as gone.
+    """
+
+    def __getattr__(self, name: str) -> Any:
+        attribute = super().__getattr__(name)
+        if name != "disconnect" and isinstance(attribute, functools.partial):
+            self.__dict__[name] = attribute
+        return attribute
+
 
 GEOM_BOX = pb.GEOM_BOX
 GEOM_CYLINDER = pb.GEOM_CYLINDER
@@ -107,9 +122,9 @@ def connect(gui: bool = False) -> Any:
     """
     with _quiet_stdout():
         if gui and os.environ.get("DISPLAY"):
-            client = bullet_client.BulletClient(connection_mode=pb.GUI)
+            client = Client(connection_mode=pb.GUI)
         else:
-            client = bullet_client.BulletClient(connection_mode=pb.DIRECT)
+            client = Client(connection_mode=pb.DIRECT)
     client.setGravity(0.0, 0.0, -GRAVITY)
     return client
 
