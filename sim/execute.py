@@ -5,7 +5,8 @@
 and velocity limits; the motion succeeds only if the joints really arrive (an arm blocked by the
 table stops there and the result says so). ``close_hand`` closes the fingers until they stop; a
 fixed constraint steadies the object only when *both* fingers touch the same object, so a bad grasp
-fails visibly; ``open_hand`` removes it.
+fails visibly; ``open_hand`` removes it (and makes it again, failing, when both fingers stay jammed on the
+object: it did not come off, so the hand still holds it).
 """
 
 from __future__ import annotations
@@ -133,19 +134,28 @@ def close_hand(world: SimWorld, hand: str) -> ExecResult:
 
 
 def open_hand(world: SimWorld, hand: str) -> ExecResult:
-    """Open a gripper fully; releases what it held."""
+    """Open a gripper fully; releases what it held. Fails, still holding it, when both fingers stop short of
+    open on it."""
     release(world, hand)
     used = _move_fingers(world, hand, FINGER_OPEN, 1.0)
     robot = world.robot
     idx = [robot.joint_index[n] for n in FINGER_JOINTS[hand]]
     others = {obj for key, (obj, _) in world.grasps.items() if key not in TOOL_LINKS}  # held by a person
     f1, f2 = touched(world, hand)
-    if (f1 | f2) & others and any(robot.c.getJointState(robot.id, j)[0] < FINGER_OPEN - JAMMED_M for j in idx):
+    jammed = [q for q in (robot.c.getJointState(robot.id, j)[0] for j in idx) if q < FINGER_OPEN - JAMMED_M]
+    if (f1 | f2) & others and jammed:
         # the contact solver can keep fingers squeezed on a handle another hand now holds firmly;
         # opening moves them away from it, so they are set open (a real gripper would just open)
         for j in idx:
             robot.c.resetJointState(robot.id, j, FINGER_OPEN)
         world.step()
+    elif jammed and (f1 & f2):
+        # both fingers still squeeze what they let go (a tilted carton's edge resting on a fingertip): it
+        # did not come off, so the hand still holds it, and the failure says so
+        obj = sorted(f1 & f2)[0]
+        attach(world, hand, obj, touched_link(world, hand, obj))
+        stuck = " and ".join(f"{q:.3f}" for q in jammed)
+        return ExecResult(False, used, f"the fingers did not come off {obj} (stuck at {stuck} m of {FINGER_OPEN:.3f}): still holding it")
     return ExecResult(True, used, "")
 
 

@@ -402,7 +402,7 @@ class World:
         return execute.follow(self, traj)
 
     def open_hand(self, hand: str) -> ExecResult:
-        """Open a gripper; releases whatever it held."""
+        """Open a gripper; releases what it held (fails, still holding it, when both fingers stay jammed on it)."""
         return execute.open_hand(self, hand)
 
     def close_hand(self, hand: str) -> ExecResult:

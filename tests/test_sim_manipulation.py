@@ -11,7 +11,8 @@ import pytest
 from stamp.reasoner.paths import kb_dir
 from stamp.reasoner.scene import load_scene_graph, scene_description
 from stamp.sim import bullet
-from stamp.sim.types import ARM_JOINTS, BASE_JOINTS, ExecResult, JointTrajectory, SceneSpec
+from stamp.sim.robot import FINGER_CLOSED, FINGER_OPEN
+from stamp.sim.types import ARM_JOINTS, BASE_JOINTS, FINGER_JOINTS, ExecResult, JointTrajectory, SceneSpec
 from stamp.sim.world import World
 
 pytestmark = pytest.mark.sim
@@ -60,6 +61,25 @@ def test_grasp_by_the_wrap_part_lifts_the_mug() -> None:
         assert world.held_by(HAND) is None
         world.step_seconds(1.0)
         assert world.body_pose("obj_cup")[0][2] < z0 + 0.02  # released: it fell back to the table
+
+
+def test_fingers_that_do_not_come_off_what_they_let_go_say_so_and_still_hold_it() -> None:
+    # the closed fingers 3 cm deep in the mug, its opening toward the palm: opening, they press on its
+    # inner wall and stop short (as under the edge of a carton that tipped onto a fingertip)
+    with World(spec("cup_table"), seed=0) as world:
+        fingers = FINGER_JOINTS[HAND]
+        world.robot.set_joint_positions(fingers, (FINGER_CLOSED, FINGER_CLOSED))
+        world.robot.hold_current()
+        tp, tq = world.tool_pose(HAND)
+        flip = bullet.multiply(tp, tq, (0, 0, 0), bullet.quat_from_rpy((math.pi, 0.0, 0.0)))[1]
+        cup = world.body_id("obj_cup")
+        world.client.resetBasePositionAndOrientation(cup, bullet.multiply(tp, flip, (0, 0, -0.07), (0, 0, 0, 1))[0], flip)
+        res = world.open_hand(HAND)
+        assert not res.ok and "did not come off obj_cup" in res.message, res.message
+        assert world.held_by(HAND) == "obj_cup"  # held, as perception says (both fingers on it)
+        assert all(q < FINGER_OPEN - 0.005 for q in world.joint_positions(fingers))
+        assert {(f.args[1], f.args[2]) for f in world.perceive().where("contact") if f.args[0] == HAND} == {
+            ("f1", "obj_cup"), ("f2", "obj_cup")}
 
 
 def test_held_object_follows_teleports_and_state_restores() -> None:
