@@ -130,6 +130,7 @@ class ExecOutcome:
 
 class Knowledge(Protocol):
     def infer(self, percepts: Sequence[str], feedback: Sequence[str] = ()) -> Beliefs: ...
+    def states(self, percepts: Sequence[str], feedback: Sequence[str] = ()) -> Beliefs: ...  # the states alone (goal, constraints kept)
     def bind(self, beliefs: Beliefs, plan: TaskPlanResult) -> Sequence[str]: ...
 
 
@@ -304,9 +305,11 @@ class SystemManager:
             return list(atoms)
         return [a for a in atoms if a.split("(")[0] in self.observable]
 
-    def _infer(self, rec: RunRecord) -> Beliefs:
-        percepts = self.robot.perceive()
-        beliefs = self.knowledge.infer(percepts, _said(rec))
+    def _infer(self, rec: RunRecord, percepts: Sequence[str] | None = None, states_only: bool = False) -> Beliefs:
+        """Beliefs from what the robot perceives (``percepts``, or perceived now): the goal and constraints
+        too before a plan, the states alone (``states_only``) for the checks between two plans."""
+        seen = self.robot.perceive() if percepts is None else percepts
+        beliefs = (self.knowledge.states if states_only else self.knowledge.infer)(seen, _said(rec))
         rec.timings["knowledge_reasoning"] += beliefs.seconds
         rec.calls["knowledge_reasoning"] += 1
         return beliefs
@@ -428,9 +431,7 @@ class SystemManager:
             changes = ", ".join(f"{k}={v}" for k, v in action.constraints)
             self._go(rec, TaskState.UPDATE_VALUES, t0, changes or "no constraints")
             self._go(rec, TaskState.CHECK_PRECONDITION, t0)
-            beliefs = self.knowledge.infer(percepts, _said(rec))
-            rec.timings["knowledge_reasoning"] += beliefs.seconds
-            rec.calls["knowledge_reasoning"] += 1
+            beliefs = self._infer(rec, percepts, states_only=True)
             now = set(beliefs.states)
             unmet = _missing(now, self._observable(action.pre)) + _present(now, self._observable(action.pre_not))
             if unmet:
@@ -452,7 +453,7 @@ class SystemManager:
                 return self._again(rec, t0, f"execution of {action.atom} failed: {result.reason}", action,
                                    result.reason, beliefs.states)
             self._go(rec, TaskState.CHECK_EFFECT, t0)
-            beliefs = self._infer(rec)
+            beliefs = self._infer(rec, states_only=True)
             now = set(beliefs.states)
             wrong = _missing(now, self._observable(action.add)) + _present(now, self._observable(action.delete))
             if wrong:
@@ -470,7 +471,7 @@ class SystemManager:
             if revealed:
                 return False if self._replan(rec, t0, f"{action.atom} revealed {', '.join(revealed)}", beliefs.states) else None
         self._go(rec, TaskState.GET_CURRENT_ACTION, t0, "no actions left")
-        beliefs = self._infer(rec)
+        beliefs = self._infer(rec, states_only=True)
         rec.final_states = beliefs.states
         unmet_goal = [g for g in rec.goal if g not in set(beliefs.states)]
         if unmet_goal:

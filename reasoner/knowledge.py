@@ -22,6 +22,7 @@ from stamp.reasoner.facts import Translation, translate
 from stamp.reasoner.kb import KB, kb_files, load_kb, parse_files, scene_names
 from stamp.reasoner.paths import kb_dir as default_kb_dir
 from stamp.reasoner.paths import rules_dir as default_rules_dir
+from stamp.reasoner.slicing import state_slice
 from stamp.reasoner.solver import Session, SolveResult, parse_fact, parse_files as parse_rule_files, parse_program
 
 if TYPE_CHECKING:
@@ -110,6 +111,7 @@ class KnowledgeManager:
             )
         # Parsed once: a session then adds statements instead of re-parsing the files (~1.5 ms).
         self._rules = parse_rule_files(self.rule_files)
+        self._state_rules = state_slice(self._rules) or self._rules  # what the states alone need
         self._text = "\n".join(p.read_text(encoding="utf-8") for p in self.rule_files)
         self._used = set(_NAME.findall(self._text))
         for sk in self._scenes.values():
@@ -177,9 +179,9 @@ class KnowledgeManager:
         return grammar.parse(self.lexicon, text)
 
     # -- inference --------------------------------------------------------------------------
-    def _session(self, sk: SceneKnowledge, percepts: Sequence[str], extra: Iterable[str]) -> Session:
+    def _session(self, sk: SceneKnowledge, percepts: Sequence[str], extra: Iterable[str], states_only: bool = False) -> Session:
         s = Session()
-        s.add_statements(self._rules, self.rule_files)
+        s.add_statements(self._state_rules if states_only else self._rules, self.rule_files)
         s.add_statements(sk.solver_program)
         text = "\n".join(p.strip() if p.strip().endswith(".") else p.strip() + "." for p in percepts if p.strip())
         try:
@@ -248,6 +250,15 @@ class KnowledgeManager:
         load = self._ensure_loaded(scene)
         return self._infer("", [], scene, percepts, context, time.perf_counter(), load)[0]
 
+    def check_states(self, scene: str, percepts: Iterable[str], requests: Sequence[str] = (), context: Sequence[str] = (),
+                     feedback: Sequence[str] = ()) -> Inference:
+        """The states alone, from the rules the states depend on (:func:`stamp.reasoner.slicing.state_slice`):
+        the checks of each action's preconditions and effects between two plans. Its goal and constraints
+        are empty (the plan's stay as they were); the states are those :meth:`infer` gives."""
+        load = self._ensure_loaded(scene)
+        return self._infer("", list(requests), scene, percepts, context, time.perf_counter(), load, (), tuple(feedback),
+                           states_only=True)[0]
+
     def _ensure_loaded(self, scene: str, words: bool = False) -> float:
         """Load the scene and the words if not yet done; the seconds it took (0 when cached).
 
@@ -263,12 +274,13 @@ class KnowledgeManager:
         return time.perf_counter() - t
 
     def _infer(self, command: str, requests: list[str], scene: str, percepts: Iterable[str], context: Sequence[str],
-               t0: float, load: float, ignored: tuple[str, ...] = (), feedback: tuple[str, ...] = ()) -> tuple[Inference, list[str]]:
+               t0: float, load: float, ignored: tuple[str, ...] = (), feedback: tuple[str, ...] = (),
+               states_only: bool = False) -> tuple[Inference, list[str]]:
         ctx = self.check_context(context)
         t1 = time.perf_counter()
         sk = self.scene(scene)
         plist = tuple(str(p).strip().rstrip(".") for p in percepts if str(p).strip())
-        s = self._session(sk, plist, [*requests, *ctx, *feedback])
+        s = self._session(sk, plist, [*requests, *ctx, *feedback], states_only)
         t2 = time.perf_counter()
         s.ground()
         res = s.solve_or_raise()

@@ -36,6 +36,9 @@ class FakeKnowledge:
             raise StampError("nothing in the scene is a 'unicorn'")
         return Beliefs(tuple(sorted(percepts)), self.goal, ("constraint(hold_object,affordance,wrap)",), 0.001)
 
+    def states(self, percepts: Sequence[str], feedback: Sequence[str] = ()) -> Beliefs:
+        return self.infer(percepts, feedback)
+
     def bind(self, beliefs: Beliefs, plan: TaskPlanResult) -> Sequence[str]:
         return ["bound(1,affordance,wrap)"]
 

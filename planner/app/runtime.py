@@ -113,7 +113,9 @@ class KnowledgePort:
 
     def __init__(self, km: Any, command: str, scene: str, context: Sequence[str]) -> None:
         self.km, self.command, self.scene, self.context = km, command, scene, list(context)
-        self._last: tuple[frozenset[str], Any] | None = None
+        self._last: tuple[frozenset[str], Any] | None = None  # the last full inference (and its percepts)
+        self._planned: Any = None  # the last full inference: the goal and constraints the checks keep
+        self._checked: tuple[frozenset[str], Any] | None = None  # the last states-only inference (and its percepts)
 
     def infer(self, percepts: Sequence[str], feedback: Sequence[str] = ()) -> Beliefs:
         # The machine infers after an action (CheckEffect) and again before the next one
@@ -125,7 +127,23 @@ class KnowledgePort:
             return Beliefs(inf.states, inf.goal, inf.constraints, time.perf_counter() - t0, inf)
         inf = self.km.infer(self.command, self.scene, percepts, self.context, feedback)
         self._last = (key, inf)
+        self._planned = inf
         return Beliefs(inf.states, inf.goal, inf.constraints, inf.timings.get("knowledge_reasoning", 0.0), inf)
+
+    def states(self, percepts: Sequence[str], feedback: Sequence[str] = ()) -> Beliefs:
+        # Between two plans only the states are checked: the rules they depend on suffice (about half
+        # the grounding), with the goal and constraints of the last full inference kept.
+        t0 = time.perf_counter()
+        key = frozenset((*percepts, *feedback))
+        planned = self._planned
+        goal, constraints = (planned.goal, planned.constraints) if planned is not None else ((), ())
+        for memo in (self._last, self._checked):  # the same world as the last inference: the same states
+            if memo is not None and memo[0] == key:
+                return Beliefs(memo[1].states, goal, constraints, time.perf_counter() - t0, memo[1])
+        inf = self.km.check_states(self.scene, percepts, planned.requests if planned is not None else (), self.context,
+                                   feedback)
+        self._checked = (key, inf)
+        return Beliefs(inf.states, goal, constraints, inf.timings.get("knowledge_reasoning", 0.0), inf)
 
     def states_of(self, percepts: Sequence[str]) -> tuple[str, ...]:
         """The states the rules infer from ``percepts`` (a world the behavior manager considers)."""
