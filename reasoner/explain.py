@@ -16,6 +16,7 @@ import clingo
 from clingo import ast
 
 from stamp.reasoner.errors import QueryError, RuleError
+from stamp.reasoner.slicing import predicate_names
 from stamp.reasoner.solver import parse_fact
 
 _WHY = "__stamp_why"
@@ -85,18 +86,6 @@ class _NameAnonymous(ast.Transformer):
         return node
 
 
-class _Uses(ast.Transformer):
-    """Collect the predicate names of the atoms a rule body reads."""
-
-    def __init__(self) -> None:
-        self.names: set[str] = set()
-
-    def visit_SymbolicAtom(self, node: ast.AST) -> ast.AST:  # noqa: N802 (clingo's visitor name)
-        if node.symbol.ast_type == ast.ASTType.Function:
-            self.names.add(node.symbol.name)
-        return node
-
-
 def _comment_above(lines: list[str], line: int) -> str:
     """The nearest comment block above a rule, within its paragraph (up to the blank line above)."""
     out: list[str] = []
@@ -148,14 +137,12 @@ def rules_of(files: Sequence[Path]) -> list[RuleInfo]:
                 and lit.atom.ast_type == ast.ASTType.SymbolicAtom
             )
             begin, end = st.location.begin.line, st.location.end.line
-            uses = _Uses()
-            for lit in st.body:
-                uses(lit)
+            uses = predicate_names(list(st.body))
             infos.append(
                 RuleInfo(
                     _shown_path(path), begin, term.name, len(term.arguments), "\n".join(lines[begin - 1 : end]),
                     _comment_above(lines, begin), str(term), positives, ", ".join(str(b) for b in st.body),
-                    tuple(sorted(uses.names)),
+                    tuple(sorted(uses)),
                 )
             )
     return infos

@@ -32,7 +32,8 @@ class _Names(ast.Transformer):
         return node.update(**self.visit_children(node))
 
 
-def _names(nodes: Sequence[ast.AST]) -> set[str]:
+def predicate_names(nodes: Sequence[ast.AST]) -> set[str]:
+    """The predicate names of the atoms in ``nodes`` (syntax trees: heads, body literals, whole rules)."""
     v = _Names()
     for n in nodes:
         v(n)
@@ -63,7 +64,7 @@ def state_slice(stmts: Sequence[ast.AST]) -> list[ast.AST] | None:
         if st.ast_type == ast.ASTType.Program and st.name != "base":
             return None
         if st.ast_type == ast.ASTType.Rule:
-            rules.append((st, _names([st.head]), _names(list(st.body))))
+            rules.append((st, predicate_names([st.head]), predicate_names(list(st.body))))
     needed = set(shown)
     grew = True
     while grew:  # the predicates the shown states depend on, to a fixpoint
