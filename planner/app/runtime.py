@@ -113,13 +113,11 @@ class KnowledgePort:
 
     def __init__(self, km: Any, command: str, scene: str, context: Sequence[str]) -> None:
         self.km, self.command, self.scene, self.context = km, command, scene, list(context)
-        self._last: tuple[frozenset[str], Any] | None = None  # the last full inference (and its percepts)
-        self._planned: Any = None  # the last full inference: the goal and constraints the checks keep
+        self._last: tuple[frozenset[str], Any] | None = None  # the last full inference (and its percepts): the plan's goal
         self._checked: tuple[frozenset[str], Any] | None = None  # the last states-only inference (and its percepts)
 
     def infer(self, percepts: Sequence[str], feedback: Sequence[str] = ()) -> Beliefs:
-        # The machine infers after an action (CheckEffect) and again before the next one
-        # (CheckPrecondition); when perception reads the same world, the answer is the same.
+        # Before each plan (a retry may find the world as the last one left it: the same answer).
         t0 = time.perf_counter()
         key = frozenset((*percepts, *feedback))
         if self._last is not None and self._last[0] == key:
@@ -127,7 +125,6 @@ class KnowledgePort:
             return Beliefs(inf.states, inf.goal, inf.constraints, time.perf_counter() - t0, inf)
         inf = self.km.infer(self.command, self.scene, percepts, self.context, feedback)
         self._last = (key, inf)
-        self._planned = inf
         return Beliefs(inf.states, inf.goal, inf.constraints, inf.timings.get("knowledge_reasoning", 0.0), inf)
 
     def states(self, percepts: Sequence[str], feedback: Sequence[str] = ()) -> Beliefs:
@@ -135,7 +132,7 @@ class KnowledgePort:
         # the grounding), with the goal and constraints of the last full inference kept.
         t0 = time.perf_counter()
         key = frozenset((*percepts, *feedback))
-        planned = self._planned
+        planned = self._last[1] if self._last is not None else None
         goal, constraints = (planned.goal, planned.constraints) if planned is not None else ((), ())
         for memo in (self._last, self._checked):  # the same world as the last inference: the same states
             if memo is not None and memo[0] == key:
@@ -147,7 +144,7 @@ class KnowledgePort:
 
     def states_of(self, percepts: Sequence[str]) -> tuple[str, ...]:
         """The states the rules infer from ``percepts`` (a world the behavior manager considers)."""
-        return self.km.infer_states(self.scene, percepts, self.context).states
+        return self.km.check_states(self.scene, percepts, (), self.context).states
 
     def bind(self, beliefs: Beliefs, plan: TaskPlanResult) -> Sequence[str]:
         return get_constraints(self.km, beliefs.raw, plan.compound)
